@@ -1,0 +1,242 @@
+//! Synthetic heat pool frames for tests, property tests and benchmarks.
+//!
+//! A [`SyntheticPool`] is a layered pool as the visor camera sees it (paper §5 A, Fig. 3): a hot
+//! blue core whose outline is an ellipse or a regular polygon modulated by lobes, wrapped in a green
+//! and then a red band, over a dark noisy background, with optional sparks (short bright streaks
+//! away from the pool). Rendering is deterministic: the pixel noise is a hash of the position and
+//! [`SyntheticPool::seed`], so a pool describes one exact frame.
+//!
+//! The colours stay clear of the default cutoffs (200 per channel), so the classes of the rendered
+//! frame under [`Thresholds::default`](crate::vision::Thresholds) are exactly the layers drawn.
+
+use image::{Rgb, RgbImage};
+
+/// One radial harmonic of the core outline: `r(θ) ← r(θ)·(1 + amplitude·cos(order·θ + phase))`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lobe {
+    /// Relative amplitude (0.3 = ±30 % of the radius).
+    pub amplitude: f64,
+    /// Number of lobes around the pool (≥ 1).
+    pub order: u32,
+    /// Phase, rad.
+    pub phase: f64,
+}
+
+/// A short bright streak (spark or slag), drawn in the blue class.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spark {
+    /// Start column, px.
+    pub x: f64,
+    /// Start row, px.
+    pub y: f64,
+    /// Length, px.
+    pub length: f64,
+    /// Direction, rad.
+    pub angle: f64,
+}
+
+/// A layered synthetic pool.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticPool {
+    /// Centre of the core, px (column, row).
+    pub center: (f64, f64),
+    /// Core radius along its major axis before lobes, px.
+    pub radius: f64,
+    /// Minor / major axis ratio, in (0, 1].
+    pub aspect: f64,
+    /// Rotation of the major axis, rad.
+    pub angle: f64,
+    /// Corners of a regular polygon outline (0 or < 3: smooth ellipse).
+    pub corners: u32,
+    /// Radial harmonics that make the core lobed or dented.
+    pub lobes: Vec<Lobe>,
+    /// Width of the green band around the core, px.
+    pub green_band: f64,
+    /// Width of the red band around the green one, px.
+    pub red_band: f64,
+    /// Streaks drawn after the pool.
+    pub sparks: Vec<Spark>,
+    /// Background noise amplitude, 0–100 (stays black under the default cutoffs).
+    pub noise: u8,
+    /// Seed of the pixel noise.
+    pub seed: u64,
+}
+
+impl Default for SyntheticPool {
+    /// A typical pool: a slightly elongated, gently lobed core of radius 40 px at (320, 240).
+    fn default() -> Self {
+        Self {
+            center: (320.0, 240.0),
+            radius: 40.0,
+            aspect: 0.8,
+            angle: 0.3,
+            corners: 0,
+            lobes: vec![Lobe {
+                amplitude: 0.1,
+                order: 3,
+                phase: 0.5,
+            }],
+            green_band: 12.0,
+            red_band: 15.0,
+            sparks: Vec::new(),
+            noise: 40,
+            seed: 1,
+        }
+    }
+}
+
+/// A deterministic 64-bit mix (splitmix64 finaliser) of a pixel position and a seed.
+fn hash(x: u32, y: u32, seed: u64) -> u64 {
+    let mut z = (u64::from(x) << 32 | u64::from(y)) ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A byte in `lo..=hi` from the hash.
+fn jitter(h: u64, shift: u32, lo: u8, hi: u8) -> u8 {
+    let span = u64::from(hi - lo) + 1;
+    lo + ((h >> shift) % span) as u8
+}
+
+impl SyntheticPool {
+    /// Radius of the core outline in direction `theta` (in the pool's own frame), px.
+    fn core_radius(&self, theta: f64) -> f64 {
+        let mut r = self.radius;
+        if self.corners >= 3 {
+            let sector = std::f64::consts::TAU / f64::from(self.corners);
+            let t = theta.rem_euclid(sector) - sector / 2.0;
+            r *= (sector / 2.0).cos() / t.cos();
+        }
+        for lobe in &self.lobes {
+            r *= 1.0 + lobe.amplitude * (f64::from(lobe.order) * theta + lobe.phase).cos();
+        }
+        r.max(0.0)
+    }
+
+    /// How far outside the core outline the pixel centre (`x`, `y`) is, px (≤ 0 inside).
+    fn outside_by(&self, x: f64, y: f64) -> f64 {
+        let (dx, dy) = (x - self.center.0, y - self.center.1);
+        let (s, c) = self.angle.sin_cos();
+        // Rotate into the pool frame, then undo the aspect so the outline is a circle-ish curve.
+        let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+        let v = v / self.aspect.clamp(1e-3, 1.0);
+        let rho = u.hypot(v);
+        let theta = v.atan2(u);
+        // Scale back to pixels along the minor axis only approximately; bands are in pool units.
+        rho - self.core_radius(theta)
+    }
+
+    /// Renders the pool into a new `width × height` frame.
+    pub fn render(&self, width: u32, height: u32) -> RgbImage {
+        let mut frame = RgbImage::new(width, height);
+        self.render_into(&mut frame);
+        frame
+    }
+
+    /// Renders the pool over the whole of `frame`.
+    pub fn render_into(&self, frame: &mut RgbImage) {
+        let noise = self.noise.min(100);
+        for (x, y, px) in frame.enumerate_pixels_mut() {
+            let h = hash(x, y, self.seed);
+            let out = self.outside_by(f64::from(x), f64::from(y));
+            *px = if out <= 0.0 {
+                Rgb([
+                    jitter(h, 0, 225, 255),
+                    jitter(h, 8, 225, 255),
+                    jitter(h, 16, 210, 255),
+                ])
+            } else if out <= self.green_band {
+                Rgb([
+                    jitter(h, 0, 225, 255),
+                    jitter(h, 8, 210, 250),
+                    jitter(h, 16, 60, 190),
+                ])
+            } else if out <= self.green_band + self.red_band {
+                Rgb([
+                    jitter(h, 0, 210, 250),
+                    jitter(h, 8, 40, 180),
+                    jitter(h, 16, 0, 90),
+                ])
+            } else {
+                Rgb([
+                    jitter(h, 0, 0, noise),
+                    jitter(h, 8, 0, noise),
+                    jitter(h, 16, 0, noise),
+                ])
+            };
+        }
+        for spark in &self.sparks {
+            let steps = spark.length.max(0.0).ceil() as u32;
+            let (s, c) = spark.angle.sin_cos();
+            for k in 0..=steps {
+                let (x, y) = (spark.x + f64::from(k) * c, spark.y + f64::from(k) * s);
+                let (xi, yi) = (x.round(), y.round());
+                if xi >= 0.0
+                    && yi >= 0.0
+                    && xi < f64::from(frame.width())
+                    && yi < f64::from(frame.height())
+                {
+                    frame.put_pixel(xi as u32, yi as u32, Rgb([255, 255, 250]));
+                }
+            }
+        }
+    }
+}
+
+/// The torch flame alone, as calibration sees it (paper §4): a small blue-green cone at
+/// `center`, `radius` px, over a dark background.
+pub fn flame_frame(
+    width: u32,
+    height: u32,
+    center: (f64, f64),
+    radius: f64,
+    seed: u64,
+) -> RgbImage {
+    SyntheticPool {
+        center,
+        radius,
+        aspect: 0.6,
+        angle: std::f64::consts::FRAC_PI_2,
+        corners: 0,
+        lobes: Vec::new(),
+        green_band: 2.0,
+        red_band: 0.0,
+        sparks: Vec::new(),
+        noise: 30,
+        seed,
+    }
+    .render(width, height)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::{segment::segment, PoolClass, RgbView, Thresholds};
+
+    #[test]
+    fn layers_segment_into_their_classes() {
+        let pool = SyntheticPool::default();
+        let frame = pool.render(640, 480);
+        let map = segment(RgbView::from(&frame), &Thresholds::default());
+        assert_eq!(map.get(320, 240), Some(PoolClass::Blue));
+        assert_eq!(map.get(0, 0), Some(PoolClass::Black));
+        let count = |c| map.as_slice().iter().filter(|&&k| k == c).count();
+        assert!(count(PoolClass::Blue) > 2000);
+        assert!(count(PoolClass::Green) > 1000);
+        assert!(count(PoolClass::Red) > 1000);
+    }
+
+    #[test]
+    fn rendering_is_deterministic_and_seeded() {
+        let a = SyntheticPool::default().render(64, 48);
+        let b = SyntheticPool::default().render(64, 48);
+        let c = SyntheticPool {
+            seed: 2,
+            ..SyntheticPool::default()
+        }
+        .render(64, 48);
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+}

@@ -1,0 +1,590 @@
+//! Heat pool convexity (paper §5 B): `c = |K| / |conv K|` for the blue-layer contour `K` that is
+//! the largest one near the flame centroid.
+//!
+//! Every geometric step reproduces the OpenCV call the paper's pipeline makes, on integer pixel
+//! centres, so the results are exact (not approximations of OpenCV):
+//!
+//! | step | OpenCV | here |
+//! |---|---|---|
+//! | blobs | `findContours(RETR_EXTERNAL, CHAIN_APPROX_NONE)` on the blue mask | [`trace_outer_border`] (Suzuki–Abe outer border, 8-connected, zero outside the frame) |
+//! | `|K|` | `contourArea` | [`contour_area`] (shoelace, exact in `i64`) |
+//! | `conv K` | `convexHull` + `contourArea` | [`convex_hull_into`] (monotone chain, exact in `i64`) |
+//! | distance | `pointPolygonTest(measureDist = true)` | [`polygon_distance`] (same algorithm, in `f64`) |
+//!
+//! Blobs nested inside another blob's hole are not returned by `RETR_EXTERNAL`; this module
+//! considers every blob, which selects the same pool: the enclosing blob is always a candidate
+//! with a strictly larger `|K|` (see [`find_pool`]).
+//!
+//! `imageproc::contours::find_contours` gives the same contours (with a padded mask), but it
+//! allocates a whole-frame `i32` buffer per call and traces every border in the frame; the
+//! reusable [`FrameAnalyzer`](super::FrameAnalyzer) must not allocate per frame. The tests check
+//! this module against imageproc contour for contour.
+
+use super::{segment::ClassMap, Centroid};
+
+/// A pixel centre: x = column, y = row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Pixel {
+    /// Column.
+    pub x: i32,
+    /// Row.
+    pub y: i32,
+}
+
+impl Pixel {
+    /// The pixel at column `x`, row `y`.
+    pub const fn new(x: i32, y: i32) -> Self {
+        Self { x, y }
+    }
+}
+
+/// Shape measures of the selected pool (paper §5 B).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PoolShape {
+    /// `|K|`: shoelace area of the outer contour, px².
+    pub contour_area: f64,
+    /// `|conv K|`: shoelace area of the contour's convex hull, px² (> 0 for any pool).
+    pub hull_area: f64,
+    /// `c = |K| / |conv K|`, in [0, 1]: 1 for a convex pool, 0 for a pool of zero area (a bent
+    /// one-pixel line), which still has a hull.
+    pub convexity: f64,
+    /// Distance from the flame centroid to the contour, px: 0 when the centroid is inside or on it.
+    pub distance: f64,
+}
+
+/// The selected pool: its shape measures and its points (for overlays).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Pool {
+    /// Areas, convexity and distance.
+    pub shape: PoolShape,
+    /// The outer contour `K`, every border pixel centre in tracing order.
+    pub contour: Vec<Pixel>,
+    /// The convex hull of `K`, counter-clockwise on screen, no repeated or collinear points.
+    pub hull: Vec<Pixel>,
+}
+
+/// The 8 neighbours, counter-clockwise on screen (y grows downward), starting east.
+const DIRS: [(i64, i64); 8] = [
+    (1, 0),
+    (1, -1),
+    (0, -1),
+    (-1, -1),
+    (-1, 0),
+    (-1, 1),
+    (0, 1),
+    (1, 1),
+];
+const WEST: usize = 4;
+
+/// Traces the outer border of the blue blob whose raster-first pixel (topmost, then leftmost)
+/// is `start` into `out`, as `findContours(RETR_EXTERNAL, CHAIN_APPROX_NONE)` does (Suzuki & Abe
+/// 1985, border following, 8-connected foreground). Pixels outside the map count as background.
+///
+/// Writes nothing when `start` is not blue. A single pixel gives one point; a one-pixel line is
+/// walked out and back.
+pub fn trace_outer_border(map: &ClassMap, start: Pixel, out: &mut Vec<Pixel>) {
+    out.clear();
+    let (sx, sy) = (i64::from(start.x), i64::from(start.y));
+    if !map.is_blue(sx, sy) {
+        return;
+    }
+    let blue_at = |x: i64, y: i64, d: usize| {
+        let (dx, dy) = DIRS[d % 8];
+        map.is_blue(x + dx, y + dy)
+    };
+    // Step 3.2: clockwise from the west neighbour (background, as `start` is raster-first).
+    let Some(first_dir) = (1..=8)
+        .map(|k| (WEST + 8 - k % 8) % 8)
+        .find(|&d| blue_at(sx, sy, d))
+    else {
+        out.push(start);
+        return;
+    };
+    let (fx, fy) = (sx + DIRS[first_dir].0, sy + DIRS[first_dir].1);
+    // Steps 3.3–3.5: (px, py) the previous border pixel, (cx, cy) the current one.
+    let (mut px, mut py, mut cx, mut cy) = (fx, fy, sx, sy);
+    // A border visits each pixel at most 4 times; the bound only guards against a logic error.
+    let limit = 4 * (map.width() as usize * map.height() as usize) + 8;
+    for _ in 0..limit {
+        let back = dir_of(px - cx, py - cy);
+        // Counter-clockwise, starting after the previous pixel; it ends at the previous pixel
+        // at the latest, which is blue, so the search always succeeds.
+        let next = (1..=8)
+            .map(|k| (back + k) % 8)
+            .find(|&d| blue_at(cx, cy, d));
+        let Some(d) = next else { break };
+        let (nx, ny) = (cx + DIRS[d].0, cy + DIRS[d].1);
+        out.push(Pixel::new(cx as i32, cy as i32));
+        if (nx, ny) == (sx, sy) && (cx, cy) == (fx, fy) {
+            return;
+        }
+        (px, py, cx, cy) = (cx, cy, nx, ny);
+    }
+}
+
+/// The direction index of a unit step `(dx, dy)`.
+fn dir_of(dx: i64, dy: i64) -> usize {
+    DIRS.iter().position(|&d| d == (dx, dy)).unwrap_or(0)
+}
+
+/// Twice the signed shoelace area of a closed polygon (exact).
+fn twice_signed_area(points: &[Pixel]) -> i64 {
+    let Some(&last) = points.last() else {
+        return 0;
+    };
+    let mut prev = last;
+    let mut sum = 0i64;
+    for &p in points {
+        sum += i64::from(prev.x) * i64::from(p.y) - i64::from(prev.y) * i64::from(p.x);
+        prev = p;
+    }
+    sum
+}
+
+/// `|K|` (paper §5 B): the shoelace area of a closed contour, px², as OpenCV `contourArea`.
+///
+/// ```
+/// use oxycut::vision::convexity::{contour_area, Pixel};
+/// let square = [Pixel::new(0, 0), Pixel::new(0, 2), Pixel::new(2, 2), Pixel::new(2, 0)];
+/// assert_eq!(contour_area(&square), 4.0);
+/// ```
+pub fn contour_area(points: &[Pixel]) -> f64 {
+    twice_signed_area(points).unsigned_abs() as f64 * 0.5
+}
+
+/// `conv K` (paper §5 B): the convex hull of `points` into `hull` (Andrew's monotone chain on
+/// integers, so exact), counter-clockwise on screen without repeated or collinear points.
+/// `scratch` is reused to sort a copy of the points.
+pub fn convex_hull_into(points: &[Pixel], scratch: &mut Vec<Pixel>, hull: &mut Vec<Pixel>) {
+    scratch.clear();
+    scratch.extend_from_slice(points);
+    scratch.sort_unstable();
+    scratch.dedup();
+    hull.clear();
+    if scratch.len() < 3 {
+        hull.extend_from_slice(scratch);
+        return;
+    }
+    let cross = |o: Pixel, a: Pixel, b: Pixel| {
+        (i64::from(a.x) - i64::from(o.x)) * (i64::from(b.y) - i64::from(o.y))
+            - (i64::from(a.y) - i64::from(o.y)) * (i64::from(b.x) - i64::from(o.x))
+    };
+    // Lower chain left to right, then upper chain right to left.
+    for pass in 0..2 {
+        let floor = hull.len();
+        let push = |p: Pixel, hull: &mut Vec<Pixel>| {
+            while hull.len() >= floor + 2 {
+                let (a, b) = (hull[hull.len() - 2], hull[hull.len() - 1]);
+                if cross(a, b, p) > 0 {
+                    break;
+                }
+                hull.pop();
+            }
+            hull.push(p);
+        };
+        if pass == 0 {
+            scratch.iter().for_each(|&p| push(p, hull));
+        } else {
+            scratch.iter().rev().for_each(|&p| push(p, hull));
+        }
+        hull.pop(); // each chain's last point starts the other
+    }
+    if hull.len() == 2 && hull[0] == hull[1] {
+        hull.pop();
+    }
+}
+
+/// `|conv K|`: area of the convex hull of `points`, px².
+///
+/// ```
+/// use oxycut::vision::convexity::{hull_area, Pixel};
+/// let l_shape = [Pixel::new(0, 0), Pixel::new(0, 2), Pixel::new(2, 2), Pixel::new(0, 2)];
+/// assert_eq!(hull_area(&l_shape), 2.0);
+/// ```
+pub fn hull_area(points: &[Pixel]) -> f64 {
+    let (mut scratch, mut hull) = (Vec::new(), Vec::new());
+    convex_hull_into(points, &mut scratch, &mut hull);
+    contour_area(&hull)
+}
+
+/// Signed distance from `point` to the closed polygon `contour`, px: positive inside, negative
+/// outside, 0 on an edge — OpenCV's `pointPolygonTest(measureDist = true)` algorithm (nearest
+/// segment, crossing-number parity), in `f64`. An empty contour is infinitely far outside.
+pub fn signed_polygon_distance(contour: &[Pixel], point: Centroid) -> f64 {
+    let Some(&last) = contour.last() else {
+        return f64::NEG_INFINITY;
+    };
+    let (px, py) = (point.x, point.y);
+    let mut v = (f64::from(last.x), f64::from(last.y));
+    let (mut min_num, mut min_den) = (f64::MAX, 1.0);
+    let mut crossings = 0u32;
+    for p in contour {
+        let v0 = v;
+        v = (f64::from(p.x), f64::from(p.y));
+        let (dx, dy) = (v.0 - v0.0, v.1 - v0.1);
+        let (dx1, dy1) = (px - v0.0, py - v0.1);
+        let (dx2, dy2) = (px - v.0, py - v.1);
+        let (num, den) = if dx1 * dx + dy1 * dy <= 0.0 {
+            (dx1 * dx1 + dy1 * dy1, 1.0)
+        } else if dx2 * dx + dy2 * dy >= 0.0 {
+            (dx2 * dx2 + dy2 * dy2, 1.0)
+        } else {
+            let n = dy1 * dx - dx1 * dy;
+            (n * n, dx * dx + dy * dy)
+        };
+        if num * min_den < min_num * den {
+            (min_num, min_den) = (num, den);
+            if min_num == 0.0 {
+                return 0.0;
+            }
+        }
+        if (v0.1 <= py && v.1 <= py) || (v0.1 > py && v.1 > py) || (v0.0 < px && v.0 < px) {
+            continue;
+        }
+        let side = dy1 * dx - dx1 * dy;
+        let side = if dy < 0.0 { -side } else { side };
+        crossings += u32::from(side > 0.0);
+    }
+    let dist = (min_num / min_den).sqrt();
+    if crossings % 2 == 0 {
+        -dist
+    } else {
+        dist
+    }
+}
+
+/// Distance from the flame centroid to a blob (paper §5 B): 0 when the centroid is inside or on
+/// the contour, else the distance to its nearest segment, px.
+///
+/// ```
+/// use oxycut::vision::{convexity::{polygon_distance, Pixel}, Centroid};
+/// let square = [Pixel::new(0, 0), Pixel::new(0, 4), Pixel::new(4, 4), Pixel::new(4, 0)];
+/// assert_eq!(polygon_distance(&square, Centroid::new(2.0, 2.0)), 0.0);
+/// assert_eq!(polygon_distance(&square, Centroid::new(7.0, 0.0)), 3.0);
+/// ```
+pub fn polygon_distance(contour: &[Pixel], centroid: Centroid) -> f64 {
+    (-signed_polygon_distance(contour, centroid)).max(0.0)
+}
+
+/// Reusable buffers for [`find_pool`]: nothing is allocated once they have grown to a frame size.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct PoolFinder {
+    visited: Vec<bool>,
+    stack: Vec<(u32, u32)>,
+    current: Vec<Pixel>,
+    /// The chosen contour after [`PoolFinder::find`].
+    pub(crate) best: Vec<Pixel>,
+    /// The chosen contour's hull after [`PoolFinder::find`].
+    pub(crate) hull: Vec<Pixel>,
+    scratch: Vec<Pixel>,
+}
+
+impl PoolFinder {
+    /// Selects the pool (see [`find_pool`]); its contour and hull are left in `best` and `hull`.
+    pub(crate) fn find(
+        &mut self,
+        map: &ClassMap,
+        centroid: Centroid,
+        max_distance: f64,
+    ) -> Option<PoolShape> {
+        let (w, h) = (map.width(), map.height());
+        self.visited.clear();
+        self.visited.resize(w as usize * h as usize, false);
+        self.best.clear();
+        self.hull.clear();
+        // (twice |K|, distance) of the best candidate so far.
+        let mut best: Option<(i64, f64)> = None;
+        for y in 0..h {
+            for x in 0..w {
+                let index = y as usize * w as usize + x as usize;
+                if !map.is_blue(i64::from(x), i64::from(y))
+                    || self.visited.get(index).copied().unwrap_or(true)
+                {
+                    continue;
+                }
+                // (x, y) is the raster-first pixel of a blob not seen yet.
+                trace_outer_border(map, Pixel::new(x as i32, y as i32), &mut self.current);
+                fill_blob(map, &mut self.visited, &mut self.stack, (x, y), |_, _| {});
+                let area2 = twice_signed_area(&self.current).abs();
+                if best.is_some_and(|(a, _)| area2 < a) {
+                    continue;
+                }
+                let distance = polygon_distance(&self.current, centroid);
+                if !(distance <= max_distance) {
+                    continue;
+                }
+                if best.is_some_and(|(a, d)| area2 == a && distance >= d) {
+                    continue; // ties go to the nearer blob, then to the first in raster order
+                }
+                if area2 == 0 {
+                    // |K| = 0: a candidate only if its hull has an area (not a pixel or a line).
+                    convex_hull_into(&self.current, &mut self.scratch, &mut self.hull);
+                    if twice_signed_area(&self.hull) == 0 {
+                        continue;
+                    }
+                }
+                best = Some((area2, distance));
+                std::mem::swap(&mut self.current, &mut self.best);
+            }
+        }
+        let (_, distance) = best?;
+        convex_hull_into(&self.best, &mut self.scratch, &mut self.hull);
+        let (area, hull_area) = (contour_area(&self.best), contour_area(&self.hull));
+        Some(PoolShape {
+            contour_area: area,
+            hull_area,
+            convexity: area / hull_area,
+            distance,
+        })
+    }
+}
+
+/// Visits every pixel of the 8-connected blue blob containing (`x`, `y`) once, marking it in
+/// `visited` (row-major, one flag per pixel of `map`); `stack` is scratch.
+pub(crate) fn fill_blob(
+    map: &ClassMap,
+    visited: &mut [bool],
+    stack: &mut Vec<(u32, u32)>,
+    (x, y): (u32, u32),
+    mut on_pixel: impl FnMut(u32, u32),
+) {
+    let w = map.width() as usize;
+    let Some(seen) = visited.get_mut(y as usize * w + x as usize) else {
+        return;
+    };
+    if *seen || !map.is_blue(i64::from(x), i64::from(y)) {
+        return;
+    }
+    *seen = true;
+    stack.clear();
+    stack.push((x, y));
+    while let Some((cx, cy)) = stack.pop() {
+        on_pixel(cx, cy);
+        for (dx, dy) in DIRS {
+            let (nx, ny) = (i64::from(cx) + dx, i64::from(cy) + dy);
+            if !map.is_blue(nx, ny) {
+                continue; // also false outside the map, so (nx, ny) below is in bounds
+            }
+            if let Some(seen) = visited.get_mut(ny as usize * w + nx as usize) {
+                if !*seen {
+                    *seen = true;
+                    stack.push((nx as u32, ny as u32));
+                }
+            }
+        }
+    }
+}
+
+/// Finds the heat pool and its convexity (paper §5 B) in a segmented frame.
+///
+/// Candidates are the 8-connected blobs of the blue layer whose convex hull has an area (a single
+/// pixel or a straight line is no pool) and whose contour is within `max_distance` px of the flame
+/// centroid (0 when the centroid is inside). The pool is the candidate with the **largest** `|K|`;
+/// ties go to the nearer one, then to the first in raster order. `None`: no pool.
+///
+/// A blob inside another blob's hole is never chosen, so the result equals OpenCV's
+/// `RETR_EXTERNAL` pipeline: the enclosing blob's contour surrounds it, so it is at least as near
+/// the centroid and has a strictly larger area.
+///
+/// ```
+/// use oxycut::vision::{convexity::find_pool, segment::{ClassMap, PoolClass}, Centroid};
+/// let mut map = ClassMap::new(8, 8);
+/// for (x, y) in [(2, 2), (3, 2), (4, 2), (2, 3), (3, 3), (4, 3), (2, 4), (3, 4)] {
+///     map.set(x, y, PoolClass::Blue); // a 3x3 square missing its bottom-right corner
+/// }
+/// let pool = find_pool(&map, Centroid::new(3.0, 3.0), 60.0).unwrap();
+/// assert_eq!(pool.shape.contour_area, 3.5);
+/// assert_eq!(pool.shape.hull_area, 3.5);
+/// ```
+pub fn find_pool(map: &ClassMap, centroid: Centroid, max_distance: f64) -> Option<Pool> {
+    let mut finder = PoolFinder::default();
+    let shape = finder.find(map, centroid, max_distance)?;
+    Some(Pool {
+        shape,
+        contour: finder.best,
+        hull: finder.hull,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::segment::PoolClass;
+
+    /// A map from ASCII art: `#` blue, `.` black.
+    pub(crate) fn map_from(rows: &[&str]) -> ClassMap {
+        let h = rows.len() as u32;
+        let w = rows.first().map_or(0, |r| r.len()) as u32;
+        let mut map = ClassMap::new(w, h);
+        for (y, row) in rows.iter().enumerate() {
+            for (x, ch) in row.chars().enumerate() {
+                if ch == '#' {
+                    map.set(x as u32, y as u32, PoolClass::Blue);
+                }
+            }
+        }
+        map
+    }
+
+    fn trace(map: &ClassMap, x: i32, y: i32) -> Vec<Pixel> {
+        let mut out = Vec::new();
+        trace_outer_border(map, Pixel::new(x, y), &mut out);
+        out
+    }
+
+    #[test]
+    fn single_pixel_contour_is_one_point() {
+        let map = map_from(&["...", ".#.", "..."]);
+        assert_eq!(trace(&map, 1, 1), vec![Pixel::new(1, 1)]);
+    }
+
+    #[test]
+    fn horizontal_line_is_walked_out_and_back() {
+        let map = map_from(&["####"]);
+        let pts = trace(&map, 0, 0);
+        let xs: Vec<i32> = pts.iter().map(|p| p.x).collect();
+        assert_eq!(xs, vec![0, 1, 2, 3, 2, 1]);
+        assert_eq!(contour_area(&pts), 0.0);
+    }
+
+    #[test]
+    fn filled_square_traces_its_perimeter() {
+        let map = map_from(&["....", ".###", ".###", ".###"]);
+        let pts = trace(&map, 1, 1);
+        assert_eq!(pts.len(), 8);
+        assert_eq!(contour_area(&pts), 4.0);
+        assert_eq!(hull_area(&pts), 4.0);
+    }
+
+    #[test]
+    fn diagonal_neighbours_join_one_blob() {
+        let map = map_from(&["#..", ".#.", "..#"]);
+        let pts = trace(&map, 0, 0);
+        assert_eq!(pts.len(), 4); // out along the diagonal and back
+        let pool = find_pool(&map, Centroid::new(1.0, 1.0), 10.0);
+        assert!(pool.is_none(), "a straight line has no hull area");
+    }
+
+    #[test]
+    fn l_shaped_line_cuts_its_corner() -> Result<(), String> {
+        // 8-connectivity: the way back steps diagonally from (1,2) to (0,1), enclosing the
+        // half-pixel triangle at the corner (OpenCV: contourArea 0.5, hull 3.0).
+        let map = map_from(&["#...", "#...", "####"]);
+        let pool = find_pool(&map, Centroid::new(0.0, 0.0), 5.0).ok_or("no pool")?;
+        assert_eq!(pool.shape.contour_area, 0.5);
+        assert_eq!(pool.shape.hull_area, 3.0);
+        assert_eq!(pool.shape.convexity, 0.5 / 3.0);
+        Ok(())
+    }
+
+    #[test]
+    fn notched_square_convexity_by_hand() -> Result<(), String> {
+        // 5x5 square (area 16) with a 1-pixel notch in the middle of its top edge: the contour
+        // dips to (2,1), removing two triangles of area 1/2 each -> |K| = 15, hull 16.
+        let map = map_from(&["##.##", "#####", "#####", "#####", "#####"]);
+        let pool = find_pool(&map, Centroid::new(2.0, 2.0), 0.0).ok_or("no pool")?;
+        assert_eq!(pool.shape.contour_area, 15.0);
+        assert_eq!(pool.shape.hull_area, 16.0);
+        assert_eq!(pool.shape.convexity, 15.0 / 16.0);
+        assert_eq!(pool.shape.distance, 0.0);
+        Ok(())
+    }
+
+    #[test]
+    fn blob_touching_every_edge() -> Result<(), String> {
+        let map = map_from(&["###", "###", "###"]);
+        let pool = find_pool(&map, Centroid::new(1.0, 1.0), 0.0).ok_or("no pool")?;
+        assert_eq!(pool.shape.contour_area, 4.0);
+        assert_eq!(pool.contour.len(), 8);
+        Ok(())
+    }
+
+    #[test]
+    fn ring_with_the_centroid_in_its_wide_hole_is_at_distance_zero() -> Result<(), String> {
+        let mut map = ClassMap::new(200, 200);
+        for y in 0..200u32 {
+            for x in 0..200u32 {
+                let r2 = (f64::from(x) - 100.0).powi(2) + (f64::from(y) - 100.0).powi(2);
+                if (80.0 * 80.0..=95.0 * 95.0).contains(&r2) {
+                    map.set(x, y, PoolClass::Blue);
+                }
+            }
+        }
+        let pool = find_pool(&map, Centroid::new(100.0, 100.0), 60.0).ok_or("no pool")?;
+        assert_eq!(pool.shape.distance, 0.0);
+        assert!(pool.shape.contour_area > 3.0 * 94.0 * 94.0);
+        Ok(())
+    }
+
+    #[test]
+    fn far_large_blob_loses_to_near_small_one() -> Result<(), String> {
+        let mut rows = vec!["...................................".to_string(); 12];
+        // small 2x2 near the centroid (1,1); large 6x6 at x = 25..31, ~24 px away.
+        for row in rows.iter_mut().take(3).skip(1) {
+            row.replace_range(1..3, "##");
+        }
+        for row in rows.iter_mut().take(8).skip(2) {
+            row.replace_range(25..31, "######");
+        }
+        let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+        let map = map_from(&rows);
+        let near = find_pool(&map, Centroid::new(1.0, 1.0), 10.0).ok_or("no pool")?;
+        assert_eq!(near.shape.contour_area, 1.0);
+        let both = find_pool(&map, Centroid::new(1.0, 1.0), 30.0).ok_or("no pool")?;
+        assert_eq!(both.shape.contour_area, 25.0);
+        Ok(())
+    }
+
+    #[test]
+    fn equal_blobs_tie_to_the_nearer() -> Result<(), String> {
+        let map = map_from(&["##....##", "##....##"]);
+        let pool = find_pool(&map, Centroid::new(5.5, 0.5), 60.0).ok_or("no pool")?;
+        assert_eq!(pool.contour.iter().map(|p| p.x).min(), Some(6));
+        let pool = find_pool(&map, Centroid::new(1.5, 0.5), 60.0).ok_or("no pool")?;
+        assert_eq!(pool.contour.iter().map(|p| p.x).max(), Some(1));
+        Ok(())
+    }
+
+    #[test]
+    fn distance_is_to_the_nearest_segment() {
+        let square = [
+            Pixel::new(0, 0),
+            Pixel::new(0, 10),
+            Pixel::new(10, 10),
+            Pixel::new(10, 0),
+        ];
+        assert_eq!(polygon_distance(&square, Centroid::new(5.0, -3.0)), 3.0);
+        assert_eq!(polygon_distance(&square, Centroid::new(13.0, 14.0)), 5.0);
+        assert_eq!(polygon_distance(&square, Centroid::new(10.0, 5.0)), 0.0);
+        assert_eq!(
+            signed_polygon_distance(&square, Centroid::new(4.0, 5.0)),
+            4.0
+        );
+        assert_eq!(
+            signed_polygon_distance(&[], Centroid::new(0.0, 0.0)),
+            f64::NEG_INFINITY
+        );
+    }
+
+    #[test]
+    fn hull_of_degenerate_sets() {
+        let (mut s, mut h) = (Vec::new(), Vec::new());
+        convex_hull_into(&[], &mut s, &mut h);
+        assert!(h.is_empty());
+        convex_hull_into(&[Pixel::new(1, 1), Pixel::new(1, 1)], &mut s, &mut h);
+        assert_eq!(h, vec![Pixel::new(1, 1)]);
+        let line = [Pixel::new(0, 0), Pixel::new(1, 1), Pixel::new(2, 2)];
+        convex_hull_into(&line, &mut s, &mut h);
+        assert_eq!(h, vec![Pixel::new(0, 0), Pixel::new(2, 2)]);
+        assert_eq!(contour_area(&h), 0.0);
+    }
+
+    #[test]
+    fn empty_and_black_maps_have_no_pool() {
+        assert!(find_pool(&ClassMap::new(0, 0), Centroid::new(0.0, 0.0), 60.0).is_none());
+        assert!(find_pool(&ClassMap::new(9, 7), Centroid::new(4.0, 3.0), 60.0).is_none());
+    }
+}

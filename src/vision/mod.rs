@@ -1,0 +1,465 @@
+//! Vision feedback (paper §4 calibration, §5): frame → segmentation → convexity and intensity →
+//! combustion state.
+//!
+//! Each step is a pure function in its module ([`segment`], [`convexity`], [`intensity`],
+//! [`calibrate`], [`crate::state`]); [`FrameAnalyzer`] chains them with reused buffers and is the
+//! per-frame entry point of a control loop. [`analyze_frame`] is the same chain in one call.
+
+pub mod calibrate;
+pub mod convexity;
+mod frame;
+pub mod intensity;
+pub mod segment;
+
+pub use calibrate::{Calibration, CalibrationError, CalibrationParams, Calibrator};
+pub use convexity::{Pixel, Pool, PoolShape};
+pub use frame::{FrameError, RgbView};
+pub use intensity::ColorWeights;
+pub use segment::{ClassMap, PoolClass, Thresholds};
+
+use convexity::PoolFinder;
+
+/// The torch flame's centroid in the image, px (x = column, y = row; pixel centres at integers).
+/// It may lie off the frame; it must be finite.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Centroid {
+    /// Column, px.
+    pub x: f64,
+    /// Row, px.
+    pub y: f64,
+}
+
+impl Centroid {
+    /// The point (`x`, `y`) in pixels.
+    pub const fn new(x: f64, y: f64) -> Self {
+        Self { x, y }
+    }
+}
+
+/// An invalid parameter: which field, and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum VisionError {
+    /// A parameter is out of its documented range.
+    #[error("invalid vision parameter `{field}` = {value}: {reason}")]
+    InvalidParameter {
+        /// The field, as named in [`VisionParams`] or [`Calibration`] (e.g. `weights.green`).
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The rule it breaks.
+        reason: &'static str,
+    },
+}
+
+/// Parameters of the per-frame vision feedback (paper §5). `Default` is the paper's values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct VisionParams {
+    /// Per-channel cutoffs (§5 A; the paper gives no numbers, default 200 each).
+    pub thresholds: Thresholds,
+    /// `σ_X`, Gaussian decay along x, px (§5 C: 30). Must be finite and > 0.
+    pub sigma_x: f64,
+    /// `σ_Y`, Gaussian decay along y, px (§5 C: 30). Must be finite and > 0.
+    pub sigma_y: f64,
+    /// Colour weights (§5 C: 0.01, 0.04, 0.16). Finite, ≥ 0, strictly increasing R < G < B.
+    pub weights: ColorWeights,
+    /// Largest distance from the flame centroid to a blob's contour for it to be the pool, px
+    /// (§5 B "closest to the torch flame centroid"; default 60). Finite and ≥ 0.
+    pub max_distance: f64,
+    /// `Ĩ_sat`, the relative intensity at which `i` saturates (§5 C: 10). Finite and > 0.
+    pub saturation: f64,
+    /// `λ` ∈ [0, 1], the weight of convexity in the state (§5 D: ½).
+    pub lambda: f64,
+}
+
+impl Default for VisionParams {
+    fn default() -> Self {
+        Self {
+            thresholds: Thresholds::default(),
+            sigma_x: 30.0,
+            sigma_y: 30.0,
+            weights: ColorWeights::default(),
+            max_distance: 60.0,
+            saturation: 10.0,
+            lambda: 0.5,
+        }
+    }
+}
+
+fn invalid(field: &'static str, value: f64, reason: &'static str) -> VisionError {
+    VisionError::InvalidParameter {
+        field,
+        value,
+        reason,
+    }
+}
+
+fn finite(field: &'static str, value: f64) -> Result<f64, VisionError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(field, value, "must be finite"))
+    }
+}
+
+fn positive(field: &'static str, value: f64) -> Result<f64, VisionError> {
+    if finite(field, value)? > 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(field, value, "must be > 0"))
+    }
+}
+
+impl VisionParams {
+    /// Checks every field against its documented range.
+    ///
+    /// # Errors
+    /// [`VisionError::InvalidParameter`] naming the first offending field.
+    pub fn validate(&self) -> Result<(), VisionError> {
+        positive("sigma_x", self.sigma_x)?;
+        positive("sigma_y", self.sigma_y)?;
+        let w = &self.weights;
+        if finite("weights.red", w.red)? < 0.0 {
+            return Err(invalid("weights.red", w.red, "must be >= 0"));
+        }
+        if finite("weights.green", w.green)? <= w.red {
+            return Err(invalid(
+                "weights.green",
+                w.green,
+                "must be > weights.red (w_R < w_G)",
+            ));
+        }
+        if finite("weights.blue", w.blue)? <= w.green {
+            return Err(invalid(
+                "weights.blue",
+                w.blue,
+                "must be > weights.green (w_G < w_B)",
+            ));
+        }
+        if finite("max_distance", self.max_distance)? < 0.0 {
+            return Err(invalid("max_distance", self.max_distance, "must be >= 0"));
+        }
+        positive("saturation", self.saturation)?;
+        if !(0.0..=1.0).contains(&finite("lambda", self.lambda)?) {
+            return Err(invalid("lambda", self.lambda, "must be in [0, 1]"));
+        }
+        Ok(())
+    }
+}
+
+impl Calibration {
+    /// Checks that the centroid is finite (it may be off the frame) and the baseline is > 0.
+    ///
+    /// # Errors
+    /// [`VisionError::InvalidParameter`] naming `centroid.x`, `centroid.y` or `baseline`.
+    pub fn validate(&self) -> Result<(), VisionError> {
+        finite("centroid.x", self.centroid.x)?;
+        finite("centroid.y", self.centroid.y)?;
+        positive("baseline", self.baseline)?;
+        Ok(())
+    }
+}
+
+/// Everything the vision feedback measures in one frame (paper §5).
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PoolFeatures {
+    /// The pool's areas, convexity `c` and distance; `None` when no pool was found.
+    pub shape: Option<PoolShape>,
+    /// The pool's outer contour `K` (empty without a pool), for overlays.
+    pub contour: Vec<Pixel>,
+    /// The convex hull of `K` (empty without a pool), for overlays.
+    pub hull: Vec<Pixel>,
+    /// `I`, the unscaled Gaussian-weighted intensity (§5 C).
+    pub raw_intensity: f64,
+    /// `Ĩ = I / I_cal`, intensity relative to the flame alone (§5 C).
+    pub relative_intensity: f64,
+    /// `i = min(Ĩ_sat, Ĩ) / Ĩ_sat` ∈ [0, 1] (§5 C).
+    pub intensity: f64,
+    /// `s = λc + (1 − λ)i` ∈ [0, 1], with `c = 0` without a pool (§5 D).
+    pub state: f64,
+}
+
+impl PoolFeatures {
+    /// Whether a pool was found.
+    pub fn pool_found(&self) -> bool {
+        self.shape.is_some()
+    }
+
+    /// `c`, the pool convexity, if there is a pool.
+    pub fn convexity(&self) -> Option<f64> {
+        self.shape.map(|s| s.convexity)
+    }
+}
+
+/// The reusable per-frame vision pipeline (paper §5): segment, select the pool, measure
+/// convexity and intensity, combine into the combustion state.
+///
+/// It owns its scratch buffers: after the first frame of a given size,
+/// [`analyze_into`](Self::analyze_into) allocates nothing (a larger contour than any before may
+/// grow a buffer once). Results equal the free functions' exactly. `FrameAnalyzer` is `Send` and
+/// `Sync`; it needs `&mut self` per frame, so use one per thread.
+#[derive(Debug, Clone)]
+pub struct FrameAnalyzer {
+    params: VisionParams,
+    calibration: Calibration,
+    map: ClassMap,
+    finder: PoolFinder,
+    gx: Vec<f64>,
+    gy: Vec<f64>,
+    /// Frame size the Gaussian tables were built for.
+    tables_for: Option<(u32, u32)>,
+}
+
+impl FrameAnalyzer {
+    /// A pipeline for one rig's parameters and calibration.
+    ///
+    /// # Errors
+    /// [`VisionError::InvalidParameter`] for any parameter outside its documented range.
+    pub fn new(params: VisionParams, calibration: Calibration) -> Result<Self, VisionError> {
+        params.validate()?;
+        calibration.validate()?;
+        Ok(Self {
+            params,
+            calibration,
+            map: ClassMap::default(),
+            finder: PoolFinder::default(),
+            gx: Vec::new(),
+            gy: Vec::new(),
+            tables_for: None,
+        })
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &VisionParams {
+        &self.params
+    }
+
+    /// The calibration in use.
+    pub fn calibration(&self) -> &Calibration {
+        &self.calibration
+    }
+
+    /// The segmented last frame (paper §5 A), e.g. for overlays.
+    pub fn class_map(&self) -> &ClassMap {
+        &self.map
+    }
+
+    /// Analyses one frame into `out`, reusing `out`'s point buffers (paper §5 A–D).
+    pub fn analyze_into<'a>(&mut self, frame: impl Into<RgbView<'a>>, out: &mut PoolFeatures) {
+        let frame = frame.into();
+        let p = &self.params;
+        let centroid = self.calibration.centroid;
+        segment::segment_into(frame, &p.thresholds, &mut self.map);
+
+        out.shape = self.finder.find(&self.map, centroid, p.max_distance);
+        out.contour.clear();
+        out.hull.clear();
+        if out.shape.is_some() {
+            out.contour.extend_from_slice(&self.finder.best);
+            out.hull.extend_from_slice(&self.finder.hull);
+        }
+
+        let size = frame.dimensions();
+        if self.tables_for != Some(size) {
+            intensity::gaussian_table_into(centroid.x, p.sigma_x, size.0, &mut self.gx);
+            intensity::gaussian_table_into(centroid.y, p.sigma_y, size.1, &mut self.gy);
+            self.tables_for = Some(size);
+        }
+        out.raw_intensity =
+            intensity::raw_intensity_with_tables(&self.map, &self.gx, &self.gy, &p.weights);
+        out.relative_intensity =
+            intensity::relative_intensity(out.raw_intensity, self.calibration.baseline);
+        out.intensity = intensity::normalized_intensity(out.relative_intensity, p.saturation);
+        out.state = crate::state::combustion_state(out.convexity(), out.intensity, p.lambda);
+    }
+
+    /// Analyses one frame (paper §5 A–D) into new [`PoolFeatures`].
+    pub fn analyze<'a>(&mut self, frame: impl Into<RgbView<'a>>) -> PoolFeatures {
+        let mut out = PoolFeatures::default();
+        self.analyze_into(frame, &mut out);
+        out
+    }
+}
+
+/// The whole per-frame vision feedback (paper §5) in one call, composed of the free functions of
+/// each step: [`segment::segment`], [`convexity::find_pool`], [`intensity::raw_intensity`],
+/// [`intensity::relative_intensity`], [`intensity::normalized_intensity`],
+/// [`crate::state::combustion_state`].
+///
+/// ```
+/// use oxycut::vision::{analyze_frame, Calibration, Centroid, VisionParams};
+/// let frame = image::RgbImage::from_fn(64, 48, |x, y| {
+///     let r2 = (x as f64 - 32.0).powi(2) + (y as f64 - 24.0).powi(2);
+///     image::Rgb(if r2 < 100.0 { [255, 255, 255] } else { [0, 0, 0] })
+/// });
+/// let cal = Calibration { centroid: Centroid::new(32.0, 24.0), baseline: 5.0 };
+/// let f = analyze_frame(&frame, &VisionParams::default(), &cal)?;
+/// assert!(f.pool_found() && f.convexity().unwrap() > 0.9);
+/// # Ok::<(), oxycut::vision::VisionError>(())
+/// ```
+///
+/// # Errors
+/// [`VisionError::InvalidParameter`] for any parameter outside its documented range.
+pub fn analyze_frame<'a>(
+    frame: impl Into<RgbView<'a>>,
+    params: &VisionParams,
+    calibration: &Calibration,
+) -> Result<PoolFeatures, VisionError> {
+    params.validate()?;
+    calibration.validate()?;
+    let map = segment::segment(frame.into(), &params.thresholds);
+    let c = calibration.centroid;
+    let pool = convexity::find_pool(&map, c, params.max_distance);
+    let raw = intensity::raw_intensity(&map, c, params.sigma_x, params.sigma_y, &params.weights);
+    let relative = intensity::relative_intensity(raw, calibration.baseline);
+    let intensity = intensity::normalized_intensity(relative, params.saturation);
+    let (shape, contour, hull) = match pool {
+        Some(p) => (Some(p.shape), p.contour, p.hull),
+        None => (None, Vec::new(), Vec::new()),
+    };
+    Ok(PoolFeatures {
+        state: crate::state::combustion_state(shape.map(|s| s.convexity), intensity, params.lambda),
+        shape,
+        contour,
+        hull,
+        raw_intensity: raw,
+        relative_intensity: relative,
+        intensity,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cal() -> Calibration {
+        Calibration {
+            centroid: Centroid::new(10.0, 10.0),
+            baseline: 1.0,
+        }
+    }
+
+    #[test]
+    fn defaults_are_the_papers_and_valid() {
+        let p = VisionParams::default();
+        assert_eq!(
+            (p.sigma_x, p.sigma_y, p.saturation, p.lambda),
+            (30.0, 30.0, 10.0, 0.5)
+        );
+        assert_eq!(p.weights.table(), [0.0, 0.01, 0.04, 0.16]);
+        assert_eq!(p.validate(), Ok(()));
+    }
+
+    #[test]
+    fn each_bad_field_is_named() {
+        let cases: Vec<(&str, Box<dyn Fn(&mut VisionParams)>)> = vec![
+            ("sigma_x", Box::new(|p| p.sigma_x = 0.0)),
+            ("sigma_x", Box::new(|p| p.sigma_x = f64::NAN)),
+            ("sigma_y", Box::new(|p| p.sigma_y = -1.0)),
+            ("sigma_y", Box::new(|p| p.sigma_y = f64::INFINITY)),
+            ("weights.red", Box::new(|p| p.weights.red = -0.01)),
+            ("weights.green", Box::new(|p| p.weights.green = 0.01)),
+            ("weights.blue", Box::new(|p| p.weights.blue = 0.04)),
+            ("weights.blue", Box::new(|p| p.weights.blue = f64::NAN)),
+            ("max_distance", Box::new(|p| p.max_distance = -1.0)),
+            ("max_distance", Box::new(|p| p.max_distance = f64::INFINITY)),
+            ("saturation", Box::new(|p| p.saturation = 0.0)),
+            ("lambda", Box::new(|p| p.lambda = 1.5)),
+            ("lambda", Box::new(|p| p.lambda = f64::NAN)),
+        ];
+        for (field, mutate) in cases {
+            let mut p = VisionParams::default();
+            mutate(&mut p);
+            match FrameAnalyzer::new(p, cal()) {
+                Err(VisionError::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: expected an error, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn calibration_is_validated() {
+        let p = VisionParams::default();
+        for (field, c) in [
+            (
+                "centroid.x",
+                Calibration {
+                    centroid: Centroid::new(f64::NAN, 0.0),
+                    baseline: 1.0,
+                },
+            ),
+            (
+                "centroid.y",
+                Calibration {
+                    centroid: Centroid::new(0.0, f64::INFINITY),
+                    baseline: 1.0,
+                },
+            ),
+            (
+                "baseline",
+                Calibration {
+                    centroid: Centroid::new(0.0, 0.0),
+                    baseline: 0.0,
+                },
+            ),
+            (
+                "baseline",
+                Calibration {
+                    centroid: Centroid::new(0.0, 0.0),
+                    baseline: -2.0,
+                },
+            ),
+        ] {
+            match FrameAnalyzer::new(p, c) {
+                Err(VisionError::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: expected an error, got {other:?}"),
+            }
+        }
+        let off_frame = Calibration {
+            centroid: Centroid::new(-500.0, 1e6),
+            baseline: 1.0,
+        };
+        assert!(FrameAnalyzer::new(p, off_frame).is_ok());
+    }
+
+    #[test]
+    fn black_and_white_frames() -> Result<(), VisionError> {
+        let p = VisionParams::default();
+        let black = image::RgbImage::new(20, 20);
+        let f = analyze_frame(&black, &p, &cal())?;
+        assert!(!f.pool_found());
+        assert_eq!((f.raw_intensity, f.intensity, f.state), (0.0, 0.0, 0.0));
+        // All white: one blob filling the frame, a perfect square.
+        let white = image::RgbImage::from_pixel(20, 20, image::Rgb([255, 255, 255]));
+        let f = analyze_frame(&white, &p, &cal())?;
+        assert_eq!(f.shape.map(|s| s.contour_area), Some(361.0));
+        assert_eq!(f.convexity(), Some(1.0));
+        Ok(())
+    }
+
+    #[test]
+    fn analyzer_equals_free_functions_across_sizes() -> Result<(), VisionError> {
+        let p = VisionParams::default();
+        let mut analyzer = FrameAnalyzer::new(p, cal())?;
+        let frames = [
+            image::RgbImage::from_fn(30, 20, |x, y| {
+                image::Rgb([255, 255, if (x + y) % 3 == 0 { 255 } else { 0 }])
+            }),
+            image::RgbImage::from_fn(25, 25, |x, y| {
+                image::Rgb([(x * 10) as u8, (y * 10) as u8, ((x * y) % 256) as u8])
+            }),
+            image::RgbImage::new(0, 0),
+            image::RgbImage::from_fn(30, 20, |x, _| {
+                image::Rgb([255, 255, if x < 15 { 255 } else { 0 }])
+            }),
+        ];
+        for frame in &frames {
+            assert_eq!(analyzer.analyze(frame), analyze_frame(frame, &p, &cal())?);
+        }
+        Ok(())
+    }
+}
