@@ -249,7 +249,7 @@ pub fn signed_polygon_distance(contour: &[Pixel], point: Centroid) -> f64 {
         crossings += u32::from(side > 0.0);
     }
     let dist = (min_num / min_den).sqrt();
-    if crossings % 2 == 0 {
+    if crossings.is_multiple_of(2) {
         -dist
     } else {
         dist
@@ -313,7 +313,7 @@ impl PoolFinder {
                     continue;
                 }
                 let distance = polygon_distance(&self.current, centroid);
-                if !(distance <= max_distance) {
+                if distance.is_nan() || distance > max_distance {
                     continue;
                 }
                 if best.is_some_and(|(a, d)| area2 == a && distance >= d) {

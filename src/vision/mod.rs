@@ -356,7 +356,8 @@ mod tests {
 
     #[test]
     fn each_bad_field_is_named() {
-        let cases: Vec<(&str, Box<dyn Fn(&mut VisionParams)>)> = vec![
+        type Mutation = Box<dyn Fn(&mut VisionParams)>;
+        let cases: Vec<(&str, Mutation)> = vec![
             ("sigma_x", Box::new(|p| p.sigma_x = 0.0)),
             ("sigma_x", Box::new(|p| p.sigma_x = f64::NAN)),
             ("sigma_y", Box::new(|p| p.sigma_y = -1.0)),

@@ -1,0 +1,313 @@
+//! `analyze`: the paper's per-frame vision feedback (§5) over recorded frames, as CSV.
+//!
+//! ```text
+//! cargo run --release --example analyze -- [OPTIONS] FRAME...
+//! ```
+//!
+//! Standard output: `frame,pool,contour_area,hull_area,convexity,raw_intensity,intensity,state`,
+//! one row per readable frame (fields that do not apply are empty; floats at full precision).
+//! An unreadable frame is reported on stderr and skipped; the exit code is then 1.
+//! `--bench N` times the per-frame pipeline over the decoded frames and prints
+//! `bench: <median> ns/frame (<frames> frames, <N> rounds)` to stderr.
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Parser;
+use image::{Rgb, RgbImage};
+use oxycut::vision::{
+    Calibration, CalibrationParams, Calibrator, Centroid, ColorWeights, FrameAnalyzer,
+    PoolFeatures, Thresholds, VisionParams,
+};
+
+/// The paper's vision feedback (Akl et al. §5) on recorded frames: pool convexity, intensity and
+/// combustion state per frame, as CSV on standard output.
+#[derive(Parser, Debug)]
+#[command(name = "analyze", version)]
+struct Args {
+    /// Per-channel cutoffs R,G,B (0-255; a channel is on when strictly greater).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_thresholds)]
+    thresholds: Option<Thresholds>,
+    /// Flame centroid X,Y in pixels (x = column, y = row).
+    #[arg(long, value_name = "X,Y", value_parser = parse_centroid, allow_hyphen_values = true)]
+    centroid: Option<Centroid>,
+    /// Calibration baseline intensity I_cal (> 0). Without it, intensity and state are empty.
+    #[arg(long, value_name = "I", allow_hyphen_values = true)]
+    baseline: Option<f64>,
+    /// Flame-only frames to calibrate centroid and baseline from (paper §4); --centroid and
+    /// --baseline, if also given, override the calibrated values.
+    #[arg(long, value_name = "FRAME", num_args = 1..)]
+    calibrate_from: Vec<PathBuf>,
+    /// Largest spread of the flame centroid over the calibration frames, px.
+    #[arg(long, value_name = "PX", default_value_t = CalibrationParams::default().max_spread, allow_hyphen_values = true)]
+    max_spread: f64,
+    /// Gaussian sigma in pixels, both axes (paper: 30).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    sigma: Option<f64>,
+    /// Largest distance from the centroid to the pool's contour, px (default 60).
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
+    max_distance: Option<f64>,
+    /// Colour weights R,G,B with 0 <= R < G < B (paper: 0.01,0.04,0.16).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_weights, allow_hyphen_values = true)]
+    weights: Option<ColorWeights>,
+    /// Saturation of the relative intensity (paper: 10).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    saturation: Option<f64>,
+    /// Weight of convexity in the state, in [0, 1] (paper: 0.5).
+    #[arg(long, value_name = "L", allow_hyphen_values = true)]
+    lambda: Option<f64>,
+    /// Write each frame's segmented image with the pool contour (white), its hull (magenta)
+    /// and the centroid (yellow cross) as DIR/<frame name>.png.
+    #[arg(long, value_name = "DIR")]
+    overlay: Option<PathBuf>,
+    /// After decoding all frames once, run the per-frame pipeline N rounds over them and print
+    /// the median cost per frame to stderr.
+    #[arg(long, value_name = "N")]
+    bench: Option<usize>,
+    /// Frames to analyse (any format the `image` crate reads; converted to RGB8).
+    #[arg(required = true, value_name = "FRAME")]
+    frames: Vec<PathBuf>,
+}
+
+fn parse_numbers<T: std::str::FromStr>(s: &str, n: usize) -> Result<Vec<T>, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != n {
+        return Err(format!("expected {n} comma-separated numbers, got {s:?}"));
+    }
+    parts
+        .iter()
+        .map(|p| {
+            p.parse::<T>()
+                .map_err(|_| format!("{p:?} is not a valid number"))
+        })
+        .collect()
+}
+
+fn parse_thresholds(s: &str) -> Result<Thresholds, String> {
+    match parse_numbers::<u8>(s, 3)?.as_slice() {
+        &[red, green, blue] => Ok(Thresholds { red, green, blue }),
+        _ => Err("expected R,G,B".into()),
+    }
+}
+
+fn parse_centroid(s: &str) -> Result<Centroid, String> {
+    match parse_numbers::<f64>(s, 2)?.as_slice() {
+        &[x, y] => Ok(Centroid::new(x, y)),
+        _ => Err("expected X,Y".into()),
+    }
+}
+
+fn parse_weights(s: &str) -> Result<ColorWeights, String> {
+    match parse_numbers::<f64>(s, 3)?.as_slice() {
+        &[red, green, blue] => Ok(ColorWeights { red, green, blue }),
+        _ => Err("expected R,G,B".into()),
+    }
+}
+
+impl Args {
+    fn vision_params(&self) -> VisionParams {
+        let d = VisionParams::default();
+        VisionParams {
+            thresholds: self.thresholds.unwrap_or(d.thresholds),
+            sigma_x: self.sigma.unwrap_or(d.sigma_x),
+            sigma_y: self.sigma.unwrap_or(d.sigma_y),
+            weights: self.weights.unwrap_or(d.weights),
+            max_distance: self.max_distance.unwrap_or(d.max_distance),
+            saturation: self.saturation.unwrap_or(d.saturation),
+            lambda: self.lambda.unwrap_or(d.lambda),
+        }
+    }
+}
+
+/// Decodes any image the `image` crate reads into RGB8.
+fn load(path: &Path) -> Result<RgbImage, String> {
+    image::open(path)
+        .map(|img| img.to_rgb8())
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The calibration to use and whether a baseline was given or calibrated.
+fn calibration(args: &Args, params: &VisionParams) -> Result<(Calibration, bool), String> {
+    let calibrated = if args.calibrate_from.is_empty() {
+        None
+    } else {
+        let cal_params = CalibrationParams {
+            frames: args.calibrate_from.len(),
+            max_spread: args.max_spread,
+        };
+        let mut calibrator = Calibrator::new(params, cal_params).map_err(|e| e.to_string())?;
+        for path in &args.calibrate_from {
+            let frame = load(path).map_err(|e| format!("calibration frame {e}"))?;
+            calibrator
+                .push(&frame)
+                .map_err(|e| format!("calibration frame {}: {e}", path.display()))?;
+        }
+        Some(
+            calibrator
+                .finish()
+                .map_err(|e| format!("calibration: {e}"))?,
+        )
+    };
+    let centroid = args
+        .centroid
+        .or(calibrated.map(|c| c.centroid))
+        .ok_or("give --centroid X,Y or --calibrate-from FRAME...")?;
+    let baseline = args.baseline.or(calibrated.map(|c| c.baseline));
+    // Without a baseline the analyzer still needs a valid one; the columns that depend on it
+    // are left empty.
+    let cal = Calibration {
+        centroid,
+        baseline: baseline.unwrap_or(1.0),
+    };
+    Ok((cal, baseline.is_some()))
+}
+
+/// A CSV field for a path: quoted when it holds a comma, quote or line break.
+fn csv_path(path: &Path) -> String {
+    let s = path.display().to_string();
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s
+    }
+}
+
+fn csv_row(path: &Path, f: &PoolFeatures, with_baseline: bool) -> String {
+    let (pool, contour, hull, convexity) = match f.shape {
+        Some(s) => (
+            "1",
+            s.contour_area.to_string(),
+            s.hull_area.to_string(),
+            s.convexity.to_string(),
+        ),
+        None => ("0", String::new(), String::new(), String::new()),
+    };
+    let (intensity, state) = if with_baseline {
+        (f.intensity.to_string(), f.state.to_string())
+    } else {
+        (String::new(), String::new())
+    };
+    format!(
+        "{},{pool},{contour},{hull},{convexity},{},{intensity},{state}",
+        csv_path(path),
+        f.raw_intensity
+    )
+}
+
+/// The segmented frame with the pool contour, its hull and the centroid drawn on it.
+fn overlay(analyzer: &FrameAnalyzer, f: &PoolFeatures) -> RgbImage {
+    use imageproc::drawing::{draw_cross_mut, draw_line_segment_mut};
+    let mut img = analyzer.class_map().to_image();
+    for p in &f.contour {
+        if p.x >= 0 && p.y >= 0 && (p.x as u32) < img.width() && (p.y as u32) < img.height() {
+            img.put_pixel(p.x as u32, p.y as u32, Rgb([255, 255, 255]));
+        }
+    }
+    let magenta = Rgb([255, 0, 255]);
+    for (a, b) in f.hull.iter().zip(f.hull.iter().cycle().skip(1)) {
+        let (a, b) = ((a.x as f32, a.y as f32), (b.x as f32, b.y as f32));
+        draw_line_segment_mut(&mut img, a, b, magenta);
+    }
+    let c = analyzer.calibration().centroid;
+    draw_cross_mut(
+        &mut img,
+        Rgb([255, 255, 0]),
+        c.x.round() as i32,
+        c.y.round() as i32,
+    );
+    img
+}
+
+fn bench(analyzer: &mut FrameAnalyzer, frames: &[RgbImage], rounds: usize) {
+    if frames.is_empty() || rounds == 0 {
+        eprintln!("bench: no frames to time");
+        return;
+    }
+    let mut out = PoolFeatures::default();
+    let mut per_frame: Vec<f64> = (0..rounds)
+        .map(|_| {
+            let start = Instant::now();
+            for frame in frames {
+                analyzer.analyze_into(frame, &mut out);
+                std::hint::black_box(&out);
+            }
+            start.elapsed().as_nanos() as f64 / frames.len() as f64
+        })
+        .collect();
+    per_frame.sort_by(f64::total_cmp);
+    let mid = per_frame.len() / 2;
+    let median = if per_frame.len() % 2 == 1 {
+        per_frame[mid]
+    } else {
+        (per_frame[mid - 1] + per_frame[mid]) / 2.0
+    };
+    eprintln!(
+        "bench: {median:.0} ns/frame ({} frames, {rounds} rounds)",
+        frames.len()
+    );
+}
+
+fn run(args: &Args) -> Result<bool, String> {
+    let params = args.vision_params();
+    params.validate().map_err(|e| e.to_string())?;
+    let (cal, with_baseline) = calibration(args, &params)?;
+    let mut analyzer = FrameAnalyzer::new(params, cal).map_err(|e| e.to_string())?;
+    if let Some(dir) = &args.overlay {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+
+    let stdout = std::io::stdout();
+    let mut out = BufWriter::new(stdout.lock());
+    let io = |e: std::io::Error| format!("standard output: {e}");
+    writeln!(
+        out,
+        "frame,pool,contour_area,hull_area,convexity,raw_intensity,intensity,state"
+    )
+    .map_err(io)?;
+
+    let mut all_ok = true;
+    let mut kept = Vec::new(); // decoded frames, kept only for --bench
+    let mut features = PoolFeatures::default();
+    for path in &args.frames {
+        let frame = match load(path) {
+            Ok(frame) => frame,
+            Err(e) => {
+                eprintln!("error: {e}");
+                all_ok = false;
+                continue;
+            }
+        };
+        analyzer.analyze_into(&frame, &mut features);
+        writeln!(out, "{}", csv_row(path, &features, with_baseline)).map_err(io)?;
+        if let Some(dir) = &args.overlay {
+            let name = path.file_stem().unwrap_or(path.as_os_str());
+            let target = dir.join(name).with_extension("png");
+            if let Err(e) = overlay(&analyzer, &features).save(&target) {
+                eprintln!("error: {}: {e}", target.display());
+                all_ok = false;
+            }
+        }
+        if args.bench.is_some() {
+            kept.push(frame);
+        }
+    }
+    out.flush().map_err(io)?;
+    if let Some(rounds) = args.bench {
+        bench(&mut analyzer, &kept, rounds);
+    }
+    Ok(all_ok)
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
