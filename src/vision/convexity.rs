@@ -327,7 +327,9 @@ impl PoolFinder {
                     }
                 }
                 best = Some((area2, distance));
-                std::mem::swap(&mut self.current, &mut self.best);
+                // A copy, not a swap: each buffer keeps the largest capacity it has needed.
+                self.best.clear();
+                self.best.extend_from_slice(&self.current);
             }
         }
         let (_, distance) = best?;

@@ -198,10 +198,12 @@ impl PoolFeatures {
 /// The reusable per-frame vision pipeline (paper §5): segment, select the pool, measure
 /// convexity and intensity, combine into the combustion state.
 ///
-/// It owns its scratch buffers: after the first frame of a given size,
-/// [`analyze_into`](Self::analyze_into) allocates nothing (a larger contour than any before may
-/// grow a buffer once). Results equal the free functions' exactly. `FrameAnalyzer` is `Send` and
-/// `Sync`; it needs `&mut self` per frame, so use one per thread.
+/// It owns its scratch buffers and [`analyze_into`](Self::analyze_into) allocates nothing once
+/// they are warm: the first frame of a size sizes the per-pixel buffers and the Gaussian tables;
+/// the point and fill buffers keep the largest capacity any frame has needed, so only a pool
+/// outline longer than any before grows one, once (`tests/no_alloc.rs` counts allocations).
+/// Results equal the free functions' exactly. `FrameAnalyzer` is `Send` and `Sync`; it needs
+/// `&mut self` per frame, so use one per thread.
 #[derive(Debug, Clone)]
 pub struct FrameAnalyzer {
     params: VisionParams,
@@ -425,6 +427,27 @@ mod tests {
             baseline: 1.0,
         };
         assert!(FrameAnalyzer::new(p, off_frame).is_ok());
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn params_round_trip_through_a_config_file() -> Result<(), serde_json::Error> {
+        let p = VisionParams {
+            sigma_x: 25.0,
+            ..VisionParams::default()
+        };
+        let text = serde_json::to_string(&p)?;
+        assert_eq!(serde_json::from_str::<VisionParams>(&text)?, p);
+        // Missing fields take the paper's defaults.
+        let partial: VisionParams = serde_json::from_str(r#"{"max_distance": 40.0}"#)?;
+        assert_eq!(
+            partial,
+            VisionParams {
+                max_distance: 40.0,
+                ..VisionParams::default()
+            }
+        );
+        Ok(())
     }
 
     #[test]

@@ -1,0 +1,74 @@
+//! `FrameAnalyzer::analyze_into` allocates nothing once warmed up on frames of a size.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use oxycut::synthetic::{Spark, SyntheticPool};
+use oxycut::vision::{Calibration, Centroid, FrameAnalyzer, PoolFeatures, VisionParams};
+
+/// Counts allocations made through the global allocator (this test binary only).
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call unchanged to `System`, which upholds the `GlobalAlloc` contract;
+// the counter is a relaxed atomic with no effect on the allocation itself.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn steady_state_analysis_allocates_nothing() {
+    let frames: Vec<_> = (0..6u32)
+        .map(|k| {
+            SyntheticPool {
+                radius: 10.0 + 12.0 * f64::from(k),
+                sparks: vec![Spark {
+                    x: 500.0,
+                    y: 100.0 + 20.0 * f64::from(k),
+                    length: 9.0,
+                    angle: 0.3,
+                }],
+                seed: u64::from(k),
+                ..SyntheticPool::default()
+            }
+            .render(640, 480)
+        })
+        .collect();
+    let cal = Calibration {
+        centroid: Centroid::new(320.0, 240.0),
+        baseline: 20.0,
+    };
+    let mut analyzer =
+        FrameAnalyzer::new(VisionParams::default(), cal).unwrap_or_else(|e| panic!("{e}"));
+    let mut out = PoolFeatures::default();
+    // Warm-up: the largest pool first sizes every buffer.
+    analyzer.analyze_into(&frames[5], &mut out);
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..3 {
+        for frame in &frames {
+            analyzer.analyze_into(frame, &mut out);
+        }
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0);
+    assert!(out.pool_found());
+}
+
+#[test]
+fn analyzer_is_send_and_sync() {
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<FrameAnalyzer>();
+}
