@@ -2,6 +2,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod control;
 pub mod state;
 pub mod synthetic;
 pub mod vision;

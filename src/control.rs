@@ -1,0 +1,1052 @@
+//! Speed control (paper §6 C): the tangential acceleration `v̇ = −k(s* − s)`, within the rig's
+//! speed and acceleration limits, integrated over frame timestamps.
+//!
+//! One control step, with `e = s* − s` the combustion state error:
+//!
+//! ```text
+//! a = clamp(−k·e, −a_max, a_max)
+//! v = clamp(v_prev + a·dt, 0, v_max)
+//! ```
+//!
+//! Excess combustion (`s > s*`, the torch is too slow) accelerates; deficient combustion
+//! (`s < s*`, too fast) decelerates. [`control_step`] is the law as a pure function;
+//! [`SpeedController`] keeps the velocity and the previous frame timestamp between frames.
+//!
+//! # Discrete-time behaviour
+//!
+//! The paper's stability proof (§6 C) is in continuous time. At a frame period `dt`, near the
+//! desired velocity `v*` the unsaturated loop multiplies the velocity error by
+//! `1 − g` per frame, with the loop gain `g = k·dt·|φ'(v*)|` (`φ` maps speed to state, §6 B). For
+//! `g < 2` the error decays (monotonically for `g ≤ 1`); for `g > 2` the linear fixed point is
+//! unstable and the acceleration limit takes over: the velocity then settles into a bounded
+//! oscillation of ±`a_max·dt/2` about `v*` (±0.013 cm/s with the paper's limits at 30 fps). With
+//! the paper's `k = 2 m/s²` at 30 fps, `g < 2` means `|φ'(v*)| < 30` state units per m/s. The
+//! acceleration saturates whenever `|e| > a_max/k` (0.004 with the paper's values), so far from
+//! `v*` the controller ramps at `±a_max`.
+
+use crate::state::StateReference;
+
+/// Why a control step or a controller could not be computed (paper §6 C).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A parameter is out of its documented range.
+    #[error("invalid control parameter `{field}` = {value}: {reason}")]
+    InvalidParameter {
+        /// The field, as named in [`ControlParams`] (e.g. `reference.lambda`).
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The rule it breaks.
+        reason: &'static str,
+    },
+    /// An input is NaN or infinite.
+    #[error("control input `{input}` is not finite: {value}")]
+    NonFinite {
+        /// The input: `v_prev`, `state`, `dt` or `t` (`dt` also when `t − t_prev` overflows).
+        input: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+    /// The time step is negative.
+    #[error("time step dt = {dt} s is negative")]
+    NegativeDt {
+        /// The rejected time step, s.
+        dt: f64,
+    },
+    /// A frame timestamp does not come strictly after the previous one.
+    #[error("frame timestamp {current} s does not come after the previous one, {previous} s")]
+    NonMonotonicTime {
+        /// The previous timestamp, s.
+        previous: f64,
+        /// The rejected timestamp, s.
+        current: f64,
+    },
+}
+
+/// Parameters of the speed controller (paper §6 C, values from §7). `Default` is the paper's
+/// values in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct ControlParams {
+    /// `k`, the gain, m/s² per unit of state error (§7: 200 cm/s² = 2.0 m/s²). Finite and > 0.
+    pub gain: f64,
+    /// `c*`, `i*` and `λ`, giving the desired state `s*` (§7: 0.95, 0.25, ½, so `s* = 0.6`).
+    /// Every field finite, `λ` ∈ [0, 1].
+    pub reference: StateReference,
+    /// `v_max`, the largest commanded speed, m/s (§7: 2.0 cm/s = 0.02 m/s). Finite and > 0.
+    pub v_max: f64,
+    /// `v̇_max`, the largest commanded acceleration magnitude, m/s² (§7: 0.8 cm/s² =
+    /// 0.008 m/s²). Finite and > 0.
+    pub a_max: f64,
+    /// Optional exponential smoothing of the measured state before the law, `ŝ ← ŝ + α(s − ŝ)`
+    /// with `α` ∈ (0, 1]; `None` (the paper's controller, and the default) feeds `s` directly.
+    /// Used by [`SpeedController`] only: [`control_step`] has no memory.
+    pub filter: Option<f64>,
+}
+
+impl Default for ControlParams {
+    fn default() -> Self {
+        Self {
+            gain: 2.0,
+            reference: StateReference::default(),
+            v_max: 0.02,
+            a_max: 0.008,
+            filter: None,
+        }
+    }
+}
+
+fn invalid(field: &'static str, value: f64, reason: &'static str) -> ControlError {
+    ControlError::InvalidParameter {
+        field,
+        value,
+        reason,
+    }
+}
+
+fn finite_param(field: &'static str, value: f64) -> Result<f64, ControlError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(field, value, "must be finite"))
+    }
+}
+
+fn positive_param(field: &'static str, value: f64) -> Result<f64, ControlError> {
+    if finite_param(field, value)? > 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(field, value, "must be > 0"))
+    }
+}
+
+fn finite_input(input: &'static str, value: f64) -> Result<f64, ControlError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ControlError::NonFinite { input, value })
+    }
+}
+
+impl ControlParams {
+    /// Checks every field against its documented range (paper §6 C: `k > 0`).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlError, ControlParams};
+    /// assert_eq!(ControlParams::default().validate(), Ok(()));
+    /// let bad = ControlParams { gain: 0.0, ..ControlParams::default() };
+    /// assert!(matches!(bad.validate(), Err(ControlError::InvalidParameter { field: "gain", .. })));
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] naming the first offending field: `gain`, `v_max`,
+    /// `a_max`, `reference.convexity`, `reference.intensity`, `reference.lambda`, `reference`
+    /// (when `s*` itself overflows) or `filter`.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        positive_param("gain", self.gain)?;
+        positive_param("v_max", self.v_max)?;
+        positive_param("a_max", self.a_max)?;
+        let r = &self.reference;
+        finite_param("reference.convexity", r.convexity)?;
+        finite_param("reference.intensity", r.intensity)?;
+        if !(0.0..=1.0).contains(&finite_param("reference.lambda", r.lambda)?) {
+            return Err(invalid("reference.lambda", r.lambda, "must be in [0, 1]"));
+        }
+        // A convex combination of finite values can still round past f64::MAX.
+        finite_param("reference", r.state())?;
+        if let Some(alpha) = self.filter {
+            if !(alpha > 0.0 && alpha <= 1.0) {
+                return Err(invalid(
+                    "filter",
+                    alpha,
+                    "smoothing factor must be in (0, 1]",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// `s*`, the desired combustion state (paper §6 B; 0.6 with the paper's values).
+    ///
+    /// ```
+    /// assert_eq!(oxycut::control::ControlParams::default().desired_state(), 0.6);
+    /// ```
+    pub fn desired_state(&self) -> f64 {
+        self.reference.state()
+    }
+}
+
+/// One control output (paper §6 C): the commanded tangential speed and acceleration.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Command {
+    /// `v`, the tangential speed to move at until the next frame, m/s, in [0, `v_max`].
+    pub velocity: f64,
+    /// `a = clamp(−k·e, −a_max, a_max)`, the commanded acceleration, m/s², in
+    /// [−`a_max`, `a_max`]. It is the law's value even when the speed clamp stops `v` from
+    /// changing (at rest or at `v_max`).
+    pub acceleration: f64,
+}
+
+/// The law on inputs already known to be finite, with `dt ≥ 0`, and valid parameters.
+fn law(v_prev: f64, state: f64, dt: f64, params: &ControlParams) -> Command {
+    let error = params.desired_state() - state;
+    // `clamp` cannot panic: validated limits are finite and > 0. Overflow of `e` or `a·dt` gives
+    // ±∞, never NaN (k and dt are finite, k > 0), and the clamps map it back into range.
+    let acceleration = (-params.gain * error).clamp(-params.a_max, params.a_max);
+    let velocity = (v_prev + acceleration * dt).clamp(0.0, params.v_max);
+    // `+ 0.0` turns a −0.0 (from e = 0 or v_prev = −0.0) into +0.0 for tidy telemetry.
+    Command {
+        velocity: velocity + 0.0,
+        acceleration: acceleration + 0.0,
+    }
+}
+
+/// One step of the speed control law (paper §6 C): `e = s* − s`,
+/// `a = clamp(−k·e, −a_max, a_max)`, `v = clamp(v_prev + a·dt, 0, v_max)`.
+///
+/// `v_prev` is the previous commanded speed, m/s; `state` the measured combustion state `s`;
+/// `dt` the time since the previous frame, s. A `v_prev` outside [0, `v_max`] is accepted and
+/// clamped by the law like any other result. The parameters are validated on every call (a few
+/// comparisons), so an invalid set can never produce a NaN command.
+///
+/// ```
+/// use oxycut::control::{control_step, ControlParams};
+/// let p = ControlParams::default(); // s* = 0.6
+/// // Excess combustion: accelerate, at most a_max = 0.008 m/s².
+/// let c = control_step(0.01, 0.9, 0.5, &p)?;
+/// assert_eq!(c.acceleration, 0.008);
+/// assert!((c.velocity - 0.014).abs() < 1e-15);
+/// // Deficient combustion from rest: the speed stays at 0.
+/// assert_eq!(control_step(0.0, 0.3, 0.5, &p)?.velocity, 0.0);
+/// # Ok::<(), oxycut::control::ControlError>(())
+/// ```
+///
+/// # Errors
+/// [`ControlError::InvalidParameter`] for invalid `params`, [`ControlError::NonFinite`] when
+/// `v_prev`, `state` or `dt` is NaN or infinite, [`ControlError::NegativeDt`] when `dt < 0`.
+pub fn control_step(
+    v_prev: f64,
+    state: f64,
+    dt: f64,
+    params: &ControlParams,
+) -> Result<Command, ControlError> {
+    params.validate()?;
+    finite_input("v_prev", v_prev)?;
+    finite_input("state", state)?;
+    if finite_input("dt", dt)? < 0.0 {
+        return Err(ControlError::NegativeDt { dt });
+    }
+    Ok(law(v_prev, state, dt, params))
+}
+
+/// The speed controller of paper §6 C, keeping the commanded speed and the previous frame
+/// timestamp between frames. Time enters only as the frame timestamps given to
+/// [`update`](Self::update).
+///
+/// A new (or [`reset`](Self::reset)) controller is at rest and has no previous timestamp: its
+/// first update records the timestamp and applies the law with `dt = 0`, so the speed stays
+/// unchanged and the returned acceleration is the law's for that frame. Call
+/// [`start_at`](Self::start_at) first to integrate the first update from an earlier timestamp
+/// instead (e.g. the previous frame's). A failed update changes nothing.
+///
+/// ```
+/// use oxycut::control::{ControlParams, SpeedController};
+/// let mut ctl = SpeedController::new(ControlParams::default())?;
+/// ctl.start_at(0.0)?; // control starts on the frame after t = 0
+/// let c = ctl.update(0.9, 0.5)?; // excess combustion for 0.5 s: +0.008 m/s²
+/// assert_eq!(c.acceleration, 0.008);
+/// assert!((ctl.velocity() - 0.004).abs() < 1e-15);
+/// # Ok::<(), oxycut::control::ControlError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedController {
+    params: ControlParams,
+    velocity: f64,
+    previous_time: Option<f64>,
+    filtered: Option<f64>,
+}
+
+impl SpeedController {
+    /// A controller at rest (`v = 0`) with validated parameters (paper §6 C).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let ctl = SpeedController::new(ControlParams::default())?;
+    /// assert_eq!(ctl.velocity(), 0.0);
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] naming the first invalid field.
+    pub fn new(params: ControlParams) -> Result<Self, ControlError> {
+        params.validate()?;
+        Ok(Self {
+            params,
+            velocity: 0.0,
+            previous_time: None,
+            filtered: None,
+        })
+    }
+
+    /// The parameters in use (paper §6 C).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let ctl = SpeedController::new(ControlParams::default())?;
+    /// assert_eq!(ctl.params().gain, 2.0);
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    pub fn params(&self) -> &ControlParams {
+        &self.params
+    }
+
+    /// The current commanded speed `v`, m/s, in [0, `v_max`] (paper §6 B).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// assert_eq!(SpeedController::new(ControlParams::default())?.velocity(), 0.0);
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    pub fn velocity(&self) -> f64 {
+        self.velocity
+    }
+
+    /// The timestamp the next update integrates from, s: the last update's, or the one given to
+    /// [`start_at`](Self::start_at); `None` after [`new`](Self::new) or [`reset`](Self::reset).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let mut ctl = SpeedController::new(ControlParams::default())?;
+    /// assert_eq!(ctl.previous_time(), None);
+    /// ctl.update(0.6, 2.5)?;
+    /// assert_eq!(ctl.previous_time(), Some(2.5));
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    pub fn previous_time(&self) -> Option<f64> {
+        self.previous_time
+    }
+
+    /// The smoothed state `ŝ` the law last used, when [`ControlParams::filter`] is set
+    /// (`None` without a filter or before the first update).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let p = ControlParams { filter: Some(0.5), ..ControlParams::default() };
+    /// let mut ctl = SpeedController::new(p)?;
+    /// ctl.update(0.75, 0.0)?;
+    /// ctl.update(0.25, 0.1)?;
+    /// assert_eq!(ctl.filtered_state(), Some(0.5));
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    pub fn filtered_state(&self) -> Option<f64> {
+        self.filtered
+    }
+
+    /// Back to rest: `v = 0`, no previous timestamp, no filter memory (paper §4: a new cut).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let mut ctl = SpeedController::new(ControlParams::default())?;
+    /// ctl.update(0.9, 0.0)?;
+    /// ctl.update(0.9, 1.0)?;
+    /// ctl.reset();
+    /// assert_eq!((ctl.velocity(), ctl.previous_time()), (0.0, None));
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    pub fn reset(&mut self) {
+        self.velocity = 0.0;
+        self.previous_time = None;
+        self.filtered = None;
+    }
+
+    /// Sets the timestamp, s, that the next update integrates from (paper §4: control starts on
+    /// a frame, integrating from the previous frame's timestamp). Any finite `t` is accepted,
+    /// also one earlier than the last update's; the speed and the filter are unchanged.
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let mut ctl = SpeedController::new(ControlParams::default())?;
+    /// ctl.start_at(1.0)?;
+    /// ctl.update(0.9, 1.25)?; // dt = 0.25 s at +0.008 m/s²
+    /// assert_eq!(ctl.velocity(), 0.002);
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`] (`t`) when `t` is NaN or infinite; nothing changes then.
+    pub fn start_at(&mut self, t: f64) -> Result<(), ControlError> {
+        self.previous_time = Some(finite_input("t", t)?);
+        Ok(())
+    }
+
+    /// Applies the law (paper §6 C) to the state `s` measured in the frame taken at `t`, s, and
+    /// returns the new command. `dt = t − t_prev`, or 0 when there is no previous timestamp
+    /// (see the type's docs). With [`ControlParams::filter`] = `Some(α)` the law sees
+    /// `ŝ ← (1 − α)ŝ + αs` (the same EMA as `ŝ + α(s − ŝ)`, in the form that cannot overflow),
+    /// with `ŝ` initialised to the first `s`.
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let mut ctl = SpeedController::new(ControlParams::default())?;
+    /// let first = ctl.update(0.2, 0.0)?; // deficient: decelerate, but dt = 0 and v = 0 stays
+    /// assert_eq!((first.velocity, first.acceleration), (0.0, -0.008));
+    /// let c = ctl.update(0.9, 0.5)?; // excess for 0.5 s
+    /// assert_eq!(c.velocity, 0.004);
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`] when `state` or `t` is NaN or infinite (or `t − t_prev`
+    /// overflows, reported as `dt`), [`ControlError::NonMonotonicTime`] when `t ≤ t_prev`.
+    /// A failed update leaves the controller unchanged.
+    pub fn update(&mut self, state: f64, t: f64) -> Result<Command, ControlError> {
+        finite_input("state", state)?;
+        finite_input("t", t)?;
+        let dt = match self.previous_time {
+            None => 0.0,
+            Some(previous) if t > previous => finite_input("dt", t - previous)?,
+            Some(previous) => {
+                return Err(ControlError::NonMonotonicTime {
+                    previous,
+                    current: t,
+                })
+            }
+        };
+        let filtered = match (self.params.filter, self.filtered) {
+            (Some(alpha), Some(previous)) => {
+                finite_input("state", (1.0 - alpha) * previous + alpha * state)?
+            }
+            _ => state,
+        };
+        let command = law(self.velocity, filtered, dt, &self.params);
+        self.velocity = command.velocity;
+        self.previous_time = Some(t);
+        if self.params.filter.is_some() {
+            self.filtered = Some(filtered);
+        }
+        Ok(command)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TOL: f64 = 1e-15;
+
+    /// Parameters with an exactly representable `s* = 0.5` (λ = 1, c* = 0.5).
+    fn exact() -> ControlParams {
+        ControlParams {
+            reference: StateReference {
+                convexity: 0.5,
+                intensity: 0.0,
+                lambda: 1.0,
+            },
+            ..ControlParams::default()
+        }
+    }
+
+    #[test]
+    fn defaults_are_the_papers_and_valid() {
+        let p = ControlParams::default();
+        assert_eq!(
+            (p.gain, p.v_max, p.a_max, p.filter),
+            (2.0, 0.02, 0.008, None)
+        );
+        assert_eq!(p.desired_state(), 0.6);
+        assert_eq!(p.validate(), Ok(()));
+    }
+
+    #[test]
+    fn each_bad_field_is_named() {
+        type Edit = Box<dyn Fn(&mut ControlParams)>;
+        let cases: Vec<(&str, Edit)> = vec![
+            ("gain", Box::new(|p| p.gain = 0.0)),
+            ("gain", Box::new(|p| p.gain = -2.0)),
+            ("gain", Box::new(|p| p.gain = f64::INFINITY)),
+            ("v_max", Box::new(|p| p.v_max = 0.0)),
+            ("v_max", Box::new(|p| p.v_max = f64::NAN)),
+            ("a_max", Box::new(|p| p.a_max = -1.0)),
+            ("a_max", Box::new(|p| p.a_max = f64::NEG_INFINITY)),
+            (
+                "reference.convexity",
+                Box::new(|p| p.reference.convexity = f64::NAN),
+            ),
+            (
+                "reference.intensity",
+                Box::new(|p| p.reference.intensity = f64::INFINITY),
+            ),
+            ("reference.lambda", Box::new(|p| p.reference.lambda = 1.5)),
+            ("reference.lambda", Box::new(|p| p.reference.lambda = -0.1)),
+            (
+                "reference.lambda",
+                Box::new(|p| p.reference.lambda = f64::NAN),
+            ),
+            ("filter", Box::new(|p| p.filter = Some(0.0))),
+            ("filter", Box::new(|p| p.filter = Some(1.5))),
+            ("filter", Box::new(|p| p.filter = Some(f64::NAN))),
+        ];
+        for (field, edit) in cases {
+            let mut p = ControlParams::default();
+            edit(&mut p);
+            match p.validate() {
+                Err(ControlError::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: expected an error, got {other:?}"),
+            }
+            assert!(SpeedController::new(p).is_err(), "{field}");
+            assert!(control_step(0.0, 0.5, 0.1, &p).is_err(), "{field}");
+        }
+        let edge = ControlParams {
+            filter: Some(1.0),
+            reference: StateReference {
+                lambda: 0.0,
+                ..StateReference::default()
+            },
+            ..ControlParams::default()
+        };
+        assert_eq!(edge.validate(), Ok(()));
+    }
+
+    #[test]
+    fn hand_computed_linear_steps() -> Result<(), ControlError> {
+        let p = exact();
+        // e = 0.5 − (0.5 + 2⁻¹⁰) = −2⁻¹⁰, a = 2·2⁻¹⁰ = 2⁻⁹ < a_max; v = 0.01 + 2⁻⁹·0.5.
+        let c = control_step(0.01, 0.5 + 1.0 / 1024.0, 0.5, &p)?;
+        assert_eq!(c.acceleration, 1.0 / 512.0);
+        assert_eq!(c.velocity, 0.01 + 1.0 / 1024.0);
+        // The mirror image decelerates by the same amount.
+        let c = control_step(0.01, 0.5 - 1.0 / 1024.0, 0.5, &p)?;
+        assert_eq!(c.acceleration, -1.0 / 512.0);
+        assert_eq!(c.velocity, 0.01 - 1.0 / 1024.0);
+        // On target: no acceleration (and +0.0, not −0.0).
+        let c = control_step(0.013, 0.5, 1.0, &p)?;
+        assert_eq!(
+            c,
+            Command {
+                velocity: 0.013,
+                acceleration: 0.0
+            }
+        );
+        assert!(c.acceleration.is_sign_positive());
+        // Paper values: s = 0.601 → e = −0.001, a = 0.002 m/s², 1/30 s later v = 0.01 + 0.002/30.
+        let c = control_step(0.01, 0.601, 1.0 / 30.0, &ControlParams::default())?;
+        assert!((c.acceleration - 0.002).abs() < TOL);
+        assert!((c.velocity - (0.01 + 0.002 / 30.0)).abs() < TOL);
+        Ok(())
+    }
+
+    #[test]
+    fn hand_computed_clamps() -> Result<(), ControlError> {
+        let p = ControlParams::default();
+        // Acceleration clamp: −k·e = 2·0.3 = 0.6 m/s² → 0.008.
+        let c = control_step(0.01, 0.9, 1.0 / 30.0, &p)?;
+        assert_eq!(c.acceleration, 0.008);
+        assert!((c.velocity - (0.01 + 0.008 / 30.0)).abs() < TOL);
+        let c = control_step(0.01, 0.1, 1.0 / 30.0, &p)?;
+        assert_eq!(c.acceleration, -0.008);
+        assert!((c.velocity - (0.01 - 0.008 / 30.0)).abs() < TOL);
+        // Both clamps: 0.0195 + 0.008·1 > v_max; 0.001 − 0.008·1 < 0.
+        assert_eq!(
+            control_step(0.0195, 0.9, 1.0, &p)?,
+            Command {
+                velocity: 0.02,
+                acceleration: 0.008
+            }
+        );
+        assert_eq!(
+            control_step(0.001, 0.1, 1.0, &p)?,
+            Command {
+                velocity: 0.0,
+                acceleration: -0.008
+            }
+        );
+        // Exactly at the saturation edge of the exact parameters: |e| = a_max/k = 0.004 is not
+        // representable, so check either side of it.
+        let q = exact();
+        assert!(control_step(0.0, 0.5 + 0.0039, 1.0, &q)?.acceleration < 0.008);
+        assert_eq!(
+            control_step(0.0, 0.5 + 0.0041, 1.0, &q)?.acceleration,
+            0.008
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn out_of_range_v_prev_is_clamped_by_the_law() -> Result<(), ControlError> {
+        let p = ControlParams::default();
+        assert_eq!(control_step(0.05, 0.6, 0.0, &p)?.velocity, 0.02);
+        assert_eq!(control_step(-1.0, 0.6, 0.0, &p)?.velocity, 0.0);
+        assert_eq!(
+            control_step(-0.0, 0.6, 0.0, &p)?.velocity.to_bits(),
+            0.0f64.to_bits()
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn bad_inputs_are_errors() {
+        let p = ControlParams::default();
+        let nan = f64::NAN;
+        assert!(matches!(
+            control_step(nan, 0.6, 0.1, &p),
+            Err(ControlError::NonFinite {
+                input: "v_prev",
+                ..
+            })
+        ));
+        assert!(matches!(
+            control_step(0.0, f64::INFINITY, 0.1, &p),
+            Err(ControlError::NonFinite { input: "state", .. })
+        ));
+        assert!(matches!(
+            control_step(0.0, 0.6, nan, &p),
+            Err(ControlError::NonFinite { input: "dt", .. })
+        ));
+        assert_eq!(
+            control_step(0.0, 0.6, -1e-9, &p),
+            Err(ControlError::NegativeDt { dt: -1e-9 })
+        );
+        assert!(control_step(0.0, 0.6, 0.0, &p).is_ok());
+    }
+
+    #[test]
+    fn first_update_has_dt_zero_then_timestamps_integrate() -> Result<(), ControlError> {
+        let mut ctl = SpeedController::new(ControlParams::default())?;
+        let c = ctl.update(0.9, 10.0)?;
+        assert_eq!(
+            c,
+            Command {
+                velocity: 0.0,
+                acceleration: 0.008
+            }
+        );
+        let c = ctl.update(0.9, 10.5)?;
+        assert_eq!(c.velocity, 0.004);
+        let c = ctl.update(0.9, 11.0)?;
+        assert_eq!(c.velocity, 0.008);
+        // Deficient: decelerate at a_max for 0.25 s.
+        let c = ctl.update(0.2, 11.25)?;
+        assert_eq!((c.velocity, c.acceleration), (0.006, -0.008));
+        assert_eq!(ctl.velocity(), 0.006);
+        Ok(())
+    }
+
+    #[test]
+    fn non_increasing_timestamps_are_rejected_without_side_effects() -> Result<(), ControlError> {
+        let mut ctl = SpeedController::new(ControlParams::default())?;
+        ctl.update(0.9, 1.0)?;
+        ctl.update(0.9, 2.0)?;
+        let before = ctl.clone();
+        assert_eq!(
+            ctl.update(0.9, 2.0),
+            Err(ControlError::NonMonotonicTime {
+                previous: 2.0,
+                current: 2.0
+            })
+        );
+        assert_eq!(
+            ctl.update(0.9, 1.5),
+            Err(ControlError::NonMonotonicTime {
+                previous: 2.0,
+                current: 1.5
+            })
+        );
+        assert!(matches!(
+            ctl.update(f64::NAN, 3.0),
+            Err(ControlError::NonFinite { input: "state", .. })
+        ));
+        assert!(matches!(
+            ctl.update(0.9, f64::INFINITY),
+            Err(ControlError::NonFinite { input: "t", .. })
+        ));
+        assert_eq!(ctl, before);
+        // t − t_prev overflowing is a non-finite dt, not an infinite step.
+        ctl.start_at(-f64::MAX)?;
+        assert!(matches!(
+            ctl.update(0.9, f64::MAX),
+            Err(ControlError::NonFinite { input: "dt", .. })
+        ));
+        Ok(())
+    }
+
+    #[test]
+    fn start_at_and_reset() -> Result<(), ControlError> {
+        let mut ctl = SpeedController::new(ControlParams::default())?;
+        assert!(ctl.start_at(f64::NAN).is_err());
+        assert_eq!(ctl.previous_time(), None);
+        ctl.start_at(0.0)?;
+        assert_eq!(ctl.update(0.9, 1.0)?.velocity, 0.008);
+        // start_at may move the clock back; the speed is kept.
+        ctl.start_at(-1.0)?;
+        assert_eq!(ctl.update(0.9, 0.0)?.velocity, 0.016);
+        ctl.reset();
+        assert_eq!((ctl.velocity(), ctl.previous_time()), (0.0, None));
+        assert_eq!(ctl.update(0.9, -5.0)?.velocity, 0.0);
+        Ok(())
+    }
+
+    #[test]
+    fn filter_is_an_ema_initialised_with_the_first_state() -> Result<(), ControlError> {
+        let p = ControlParams {
+            filter: Some(0.25),
+            ..exact()
+        };
+        let mut ctl = SpeedController::new(p)?;
+        ctl.update(1.0, 0.0)?;
+        assert_eq!(ctl.filtered_state(), Some(1.0));
+        // ŝ = 0.75·1 + 0.25·0 = 0.75; e = −0.25; a = clamp(0.5) = a_max.
+        let c = ctl.update(0.0, 0.5)?;
+        assert_eq!(ctl.filtered_state(), Some(0.75));
+        assert_eq!(c.acceleration, 0.008);
+        // ŝ = 0.75·0.75 + 0.25·0.5 = 0.6875.
+        ctl.update(0.5, 1.0)?;
+        assert_eq!(ctl.filtered_state(), Some(0.6875));
+        // α = 1 is no filter at all, exactly.
+        let mut one = SpeedController::new(ControlParams {
+            filter: Some(1.0),
+            ..exact()
+        })?;
+        let mut none = SpeedController::new(exact())?;
+        for (j, s) in [0.3, 0.9, 0.51, 0.123456789, 0.5].into_iter().enumerate() {
+            let t = j as f64 * 0.1;
+            assert_eq!(one.update(s, t)?, none.update(s, t)?);
+        }
+        assert_eq!(none.filtered_state(), None);
+        ctl.reset();
+        assert_eq!(ctl.filtered_state(), None);
+        Ok(())
+    }
+
+    // ---- Closed-loop convergence on model plants `s = φ(v)` (paper §6 B) ----
+
+    /// 30 fps, the paper's camera rate order of magnitude.
+    const FPS: f64 = 30.0;
+    /// Amplitude of the measurement noise on `s` (uniform in ±NOISE).
+    const NOISE: f64 = 0.002;
+
+    /// Deterministic uniform noise in [−1, 1] (xorshift64*).
+    struct Noise(u64);
+
+    impl Noise {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            let bits = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+            (bits as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    struct Run {
+        /// (t, v, φ(v)) after each frame's update.
+        trace: Vec<(f64, f64, f64)>,
+    }
+
+    impl Run {
+        /// The time after which `|φ(v) − s*| ≤ tol` on every frame.
+        fn settling_time(&self, s_star: f64, tol: f64) -> f64 {
+            self.trace
+                .iter()
+                .filter(|(_, _, s)| (s - s_star).abs() > tol)
+                .map(|&(t, _, _)| t + 1.0 / FPS)
+                .fold(0.0, f64::max)
+        }
+
+        /// Largest |v − v*| and |φ(v) − s*| from time `from` on.
+        fn worst_after(&self, from: f64, v_star: f64, s_star: f64) -> (f64, f64) {
+            self.trace.iter().filter(|(t, _, _)| *t >= from).fold(
+                (0.0, 0.0),
+                |(dv, ds), &(_, v, s)| {
+                    (
+                        f64::max(dv, (v - v_star).abs()),
+                        f64::max(ds, (s - s_star).abs()),
+                    )
+                },
+            )
+        }
+    }
+
+    /// Closes the loop: each frame measures `φ(v) + noise`, the controller updates `v`.
+    fn simulate(
+        phi: &dyn Fn(f64) -> f64,
+        params: ControlParams,
+        seconds: f64,
+        noise: f64,
+    ) -> Result<Run, ControlError> {
+        let mut ctl = SpeedController::new(params)?;
+        let mut rng = Noise(0x9E37_79B9_7F4A_7C15);
+        let frames = (seconds * FPS) as usize;
+        let mut trace = Vec::with_capacity(frames + 1);
+        for j in 0..=frames {
+            let t = j as f64 / FPS;
+            let s = phi(ctl.velocity()) + noise * rng.next();
+            let c = ctl.update(s, t)?;
+            trace.push((t, c.velocity, phi(c.velocity)));
+        }
+        Ok(Run { trace })
+    }
+
+    /// Central-difference slope of `φ` at `v`, state units per m/s.
+    fn slope(phi: &dyn Fn(f64) -> f64, v: f64) -> f64 {
+        let h = 1e-7;
+        (phi(v + h) - phi(v - h)) / (2.0 * h)
+    }
+
+    /// Asserts the paper's assumptions on φ over [0, v_max] (§6 B): positive, strictly
+    /// decreasing, φ(v*) = s*.
+    fn check_plant(phi: &dyn Fn(f64) -> f64, v_star: f64, p: &ControlParams) {
+        let s_star = p.desired_state();
+        assert!(
+            (phi(v_star) - s_star).abs() < 1e-12,
+            "φ(v*) = {}",
+            phi(v_star)
+        );
+        assert!(v_star > 0.0 && v_star < p.v_max);
+        let n = 2000;
+        let mut last = f64::INFINITY;
+        for j in 0..=n + 200 {
+            let v = j as f64 * p.v_max / n as f64;
+            let s = phi(v);
+            assert!(s > 0.0 && s < last, "φ({v}) = {s}");
+            last = s;
+        }
+    }
+
+    /// Largest |φ'| over [v* − w, v* + w], state units per m/s (sampled finely).
+    fn steepest(phi: &dyn Fn(f64) -> f64, v_star: f64, w: f64) -> f64 {
+        (0..=100)
+            .map(|j| slope(phi, v_star - w + 2.0 * w * j as f64 / 100.0).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// The steady-state band, and the settling time, every plant below is held to.
+    ///
+    /// Velocity band `a_max·dt` (2.67e-4 m/s at 30 fps), one rate-limited step: linearised
+    /// near `v*`, the unsaturated loop is `δ ← (1 − g)δ − k·dt·n` with `|n| ≤ N`, so for any
+    /// noise sequence `|δ| ≤ k·dt·N/(1 − |1 − g|)`. With N = 0.002 and `g ≤ 4/3` (the plants
+    /// below) that is ≤ 2.0e-4 m/s, inside the band. (For `g > 2` the loop chatters at
+    /// ±`a_max·dt/2` instead, also inside it; see `steep_plant_chatters_within_half_a_step`.)
+    /// State band: by the mean value theorem, `|φ(v) − s*| ≤ max|φ'|·a_max·dt` over that
+    /// velocity band, about 5e-3 (< 1 % of s*) here.
+    /// Settling time `v*/a_max + 0.5 s`: from rest the acceleration saturates (|e| > 0.004) so
+    /// the loop ramps at `a_max` to `v*`, then needs a few frames (a linear time constant of
+    /// `1/(k·|φ'|)` ≈ 25 ms is under one frame); 0.5 s is 15 frames of margin.
+    fn assert_converges(
+        name: &str,
+        phi: &dyn Fn(f64) -> f64,
+        v_star: f64,
+    ) -> Result<(), ControlError> {
+        let p = ControlParams::default();
+        check_plant(phi, v_star, &p);
+        let s_star = p.desired_state();
+        let dt = 1.0 / FPS;
+        let v_tol = p.a_max * dt;
+        let s_tol = steepest(phi, v_star, v_tol) * v_tol;
+        let settle = v_star / p.a_max + 0.5;
+        let run = simulate(phi, p, 20.0, NOISE)?;
+        let (dv, ds) = run.worst_after(settle, v_star, s_star);
+        let measured = run.settling_time(s_star, s_tol);
+        println!(
+            "{name}: v* = {v_star} m/s, slope {:.2}, g = {:.3}; settles (|e| ≤ {s_tol:.2e}) at \
+             {measured:.3} s (allowed {settle:.3} s); after that max |v − v*| = {dv:.3e} m/s \
+             (band {v_tol:.3e}), max |φ(v) − s*| = {ds:.3e}",
+            slope(phi, v_star),
+            p.gain * dt * slope(phi, v_star).abs()
+        );
+        assert!(dv <= v_tol, "{name}: |v − v*| = {dv} > {v_tol}");
+        assert!(ds <= s_tol, "{name}: |s − s*| = {ds} > {s_tol}");
+        assert!(
+            measured <= settle,
+            "{name}: settles at {measured} s > {settle} s"
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn converges_on_exponential_plant() -> Result<(), ControlError> {
+        // φ(v) = s*·exp(−(v − v*)/L): φ(0) ≈ 0.78, slope −20 /(m/s) at v*, g = 1.33.
+        let (v_star, l) = (0.008, 0.03);
+        let phi = move |v: f64| 0.6 * (-(v - v_star) / l).exp();
+        assert_converges("exponential", &phi, v_star)
+    }
+
+    #[test]
+    fn converges_on_rational_plant() -> Result<(), ControlError> {
+        // φ(v) = A/(1 + v/b) with A = s*(1 + v*/b): φ(0) = 0.96, slope −18.75 at v*, g = 1.25.
+        let (v_star, b) = (0.012, 0.02);
+        let a = 0.6 * (1.0 + v_star / b);
+        let phi = move |v: f64| a / (1.0 + v / b);
+        assert_converges("rational", &phi, v_star)
+    }
+
+    /// Piecewise linear through (0, 0.95), (0.004, 0.8), (0.014, 0.6), (0.02, 0.5), then an
+    /// exponential tail: v* = 0.014 sits on a kink (slopes −20 and −16.7, g = 1.33 and 1.11).
+    fn piecewise(v: f64) -> f64 {
+        const KNOTS: [(f64, f64); 4] = [(0.0, 0.95), (0.004, 0.8), (0.014, 0.6), (0.02, 0.5)];
+        for pair in KNOTS.windows(2) {
+            if let [(x0, y0), (x1, y1)] = *pair {
+                if v <= x1 {
+                    return y0 + (y1 - y0) * (v - x0) / (x1 - x0);
+                }
+            }
+        }
+        0.5 * (-(v - 0.02) / 0.03).exp()
+    }
+
+    #[test]
+    fn converges_on_piecewise_linear_plant() -> Result<(), ControlError> {
+        assert_converges("piecewise-linear", &piecewise, 0.014)
+    }
+
+    #[test]
+    fn steep_plant_chatters_within_half_a_step() -> Result<(), ControlError> {
+        // slope −75 at v*: g = 5 > 2, so the linear loop is unstable and the acceleration limit
+        // holds the speed in a ±a_max·dt/2 cycle about v* (module docs). Noise-free to see the
+        // cycle exactly.
+        let (v_star, l) = (0.01, 0.008);
+        let phi = move |v: f64| 0.6 * (-(v - v_star) / l).exp();
+        let p = ControlParams::default();
+        check_plant(&phi, v_star, &p);
+        let half_step = p.a_max / FPS / 2.0;
+        let run = simulate(&phi, p, 20.0, 0.0)?;
+        let (dv, ds) = run.worst_after(v_star / p.a_max + 0.5, v_star, 0.6);
+        println!(
+            "steep: max |v − v*| = {dv:.4e} m/s (a_max·dt/2 = {half_step:.4e}), |e| = {ds:.4e}"
+        );
+        assert!(dv <= half_step * (1.0 + 1e-6), "{dv} > {half_step}");
+        assert!(ds <= 75.0 * half_step * 1.01, "{ds}");
+        // And it really is a cycle, not convergence: the commanded speed keeps alternating.
+        let tail: Vec<f64> = run.trace.iter().rev().take(10).map(|x| x.1).collect();
+        assert!(tail
+            .windows(2)
+            .all(|w| matches!(w, [a, b] if (a - b).abs() > half_step)));
+        Ok(())
+    }
+
+    #[test]
+    fn converges_with_the_filter_too() -> Result<(), ControlError> {
+        // An EMA adds lag; with α = 0.5 on the exponential plant the loop still settles.
+        let (v_star, l) = (0.008, 0.03);
+        let phi = move |v: f64| 0.6 * (-(v - v_star) / l).exp();
+        let p = ControlParams {
+            filter: Some(0.5),
+            ..ControlParams::default()
+        };
+        let run = simulate(&phi, p, 20.0, NOISE)?;
+        let (dv, ds) = run.worst_after(v_star / p.a_max + 1.0, v_star, 0.6);
+        println!("filtered exponential: max |v − v*| = {dv:.3e} m/s, max |e| = {ds:.3e}");
+        assert!(dv <= p.a_max / FPS && ds <= 0.01, "{dv} {ds}");
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod proptests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Any f64 (NaN and ±∞ included), mixed with values in the controller's working range.
+    fn any_f64() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            proptest::num::f64::ANY,
+            -0.1..1.1f64,
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            Just(0.0),
+            Just(-0.0),
+            Just(f64::MAX),
+            Just(-f64::MAX),
+        ]
+    }
+
+    /// Valid and invalid parameter sets alike.
+    fn any_params() -> impl Strategy<Value = ControlParams> {
+        (
+            any_f64(),
+            any_f64(),
+            any_f64(),
+            any_f64(),
+            any_f64(),
+            any_f64(),
+            proptest::option::of(any_f64()),
+        )
+            .prop_map(|(gain, c, i, lambda, v_max, a_max, filter)| ControlParams {
+                gain,
+                reference: StateReference {
+                    convexity: c,
+                    intensity: i,
+                    lambda,
+                },
+                v_max,
+                a_max,
+                filter,
+            })
+    }
+
+    fn within_limits(c: &Command, p: &ControlParams) -> bool {
+        c.velocity.is_finite()
+            && c.acceleration.is_finite()
+            && (0.0..=p.v_max).contains(&c.velocity)
+            && c.acceleration.abs() <= p.a_max
+    }
+
+    proptest! {
+        #[test]
+        fn step_is_an_error_or_within_limits(
+            v in any_f64(), s in any_f64(), dt in any_f64(), p in any_params()
+        ) {
+            if let Ok(c) = control_step(v, s, dt, &p) {
+                prop_assert!(p.validate().is_ok());
+                prop_assert!(within_limits(&c, &p), "{c:?}");
+            }
+            let d = ControlParams::default();
+            if let Ok(c) = control_step(v, s, dt, &d) {
+                prop_assert!(within_limits(&c, &d), "{c:?}");
+            } else {
+                prop_assert!(!(v.is_finite() && s.is_finite() && dt.is_finite() && dt >= 0.0));
+            }
+        }
+
+        #[test]
+        fn excess_never_slows_deficient_never_speeds_up(
+            frac in 0.0..=1.0f64, s in -1.0..2.0f64, dt in 0.0..10.0f64
+        ) {
+            let p = ControlParams::default();
+            let v = frac * p.v_max;
+            let c = control_step(v, s, dt, &p).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let s_star = p.desired_state();
+            if s > s_star {
+                prop_assert!(c.velocity >= v && c.acceleration > 0.0);
+            } else if s < s_star {
+                prop_assert!(c.velocity <= v && c.acceleration < 0.0);
+            } else {
+                prop_assert_eq!(c.velocity, v);
+            }
+        }
+
+        #[test]
+        fn controller_stays_within_limits_over_any_sequence(
+            p in any_params(),
+            frames in proptest::collection::vec((any_f64(), any_f64()), 1..40)
+        ) {
+            let d = ControlParams { filter: Some(0.3), ..ControlParams::default() };
+            let p = if p.validate().is_ok() { p } else { d };
+            let mut ctl = SpeedController::new(p).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            for (s, t) in frames {
+                let before = ctl.clone();
+                match ctl.update(s, t) {
+                    Ok(c) => {
+                        prop_assert!(within_limits(&c, &p), "{c:?}");
+                        prop_assert_eq!(ctl.velocity(), c.velocity);
+                        prop_assert!(ctl.filtered_state().is_none_or(f64::is_finite));
+                    }
+                    Err(_) => prop_assert_eq!(&ctl, &before),
+                }
+            }
+        }
+    }
+}
