@@ -3,6 +3,7 @@
 #![forbid(unsafe_code)]
 
 pub mod control;
+pub mod path;
 pub mod state;
 pub mod synthetic;
 pub mod vision;
