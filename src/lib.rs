@@ -2,6 +2,8 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod control;
+pub mod path;
 pub mod state;
 pub mod synthetic;
 pub mod vision;
