@@ -2,8 +2,12 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod conditioning;
 pub mod control;
+pub mod hardware;
 pub mod path;
+pub mod session;
 pub mod state;
 pub mod synthetic;
+pub mod telemetry;
 pub mod vision;

@@ -1,0 +1,690 @@
+//! The cutting session (paper §4 task sequence, §7 workflow): **Calibration** → **Conditioning**
+//! → **Control** → **Finished** or **Aborted**, with a safety supervisor in every tick.
+//!
+//! Two ways in:
+//! - [`CuttingSession::tick`]: the pure core. Give it each frame; it returns the [`Output`] to
+//!   apply (oxygen on/off, motion command) and the telemetry [`Sample`]. No I/O, no clock: a
+//!   robot framework calls it from its own loop and applies the output to its hardware, and
+//!   reports what it could not apply with [`CuttingSession::actuator_fault`].
+//! - [`CuttingSession::run`]: a blocking loop that drives a [`Camera`] and a [`Torch`] and
+//!   streams telemetry, until the path's end, a stop, or a fault.
+//!
+//! # Supervisor
+//! On any of these faults the same tick's output disengages the oxygen and commands speed 0,
+//! and the session stays [`Phase::Aborted`] with the [`Fault`] as its reason: camera error or end
+//! of stream, no frame within the timeout ([`CuttingSession::watchdog`]), a timestamp that is
+//! not finite or does not increase, a frame interval above the maximum, a frame size change,
+//! an actuator or telemetry error, calibration failure, the pool lost during control (no pool
+//! or `s` below a floor) for longer than a grace time, preheat timeout, any non-finite value.
+//! A deficient but present pool is not a fault: the controller slows down.
+
+use crate::{
+    conditioning::{PreheatError, PreheatMonitor, PreheatParams, PreheatStatus},
+    control::{ControlError, ControlParams, SpeedController},
+    hardware::{Camera, Error as _, ErrorKind, Frame, Torch},
+    path::{CutPath, MotionCommand},
+    telemetry::{Sample, TelemetrySink},
+    vision::{
+        CalibrationError, CalibrationParams, Calibrator, FrameAnalyzer, PoolFeatures, VisionError,
+        VisionParams,
+    },
+};
+
+/// The session's phase (paper §4 tasks, Fig. 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Phase {
+    /// Flame-only frames → flame centroid and baseline (task 1). Oxygen off, torch still.
+    Calibration,
+    /// Preheating at the path's start (task 2). Oxygen off, torch still.
+    Conditioning,
+    /// Cutting (task 3): oxygen on, speed from the controller.
+    Control,
+    /// Ended cleanly (path complete or stop requested). Oxygen off, speed 0.
+    Finished,
+    /// Ended by a fault. Oxygen off, speed 0.
+    Aborted,
+}
+
+impl Phase {
+    /// The phase's name in telemetry: `calibration`, `conditioning`, `control`, `finished`,
+    /// `aborted`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Calibration => "calibration",
+            Phase::Conditioning => "conditioning",
+            Phase::Control => "control",
+            Phase::Finished => "finished",
+            Phase::Aborted => "aborted",
+        }
+    }
+
+    /// Whether the session has ended (finished or aborted).
+    pub fn is_stopped(self) -> bool {
+        matches!(self, Phase::Finished | Phase::Aborted)
+    }
+}
+
+/// How conditioning ends (paper §4, task 2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Conditioning {
+    /// When the operator calls [`CuttingSession::trigger_control`] (the paper's experiments).
+    External,
+    /// After this many conditioning frames; control starts on the next frame.
+    Frames(usize),
+    /// When the [`PreheatMonitor`] declares the surface ready; control starts on the next frame.
+    Automatic(PreheatParams),
+}
+
+/// Limits the supervisor enforces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct SupervisorParams {
+    /// Longest wait for a frame, s (default 0.5): [`CuttingSession::watchdog`] aborts after it.
+    pub frame_timeout: f64,
+    /// Largest interval between consecutive frames, s (default 0.25).
+    pub max_dt: f64,
+    /// How long the pool may be lost during control before aborting, s (default 1).
+    pub pool_lost_grace: f64,
+    /// During control a state below this counts as a lost pool (default 0.2, far below the
+    /// paper's operating range around `s* = 0.6`).
+    pub min_state: f64,
+}
+
+impl Default for SupervisorParams {
+    fn default() -> Self {
+        Self {
+            frame_timeout: 0.5,
+            max_dt: 0.25,
+            pool_lost_grace: 1.0,
+            min_state: 0.2,
+        }
+    }
+}
+
+/// Everything a session needs besides the path. `Default` is the paper's values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SessionParams {
+    /// Vision feedback (§5).
+    pub vision: VisionParams,
+    /// Calibration frames and tolerance (§4).
+    pub calibration: CalibrationParams,
+    /// Speed controller (§6).
+    pub control: ControlParams,
+    /// How conditioning ends (§4).
+    pub conditioning: Conditioning,
+    /// Safety limits.
+    pub supervisor: SupervisorParams,
+}
+
+impl Default for SessionParams {
+    fn default() -> Self {
+        Self {
+            vision: VisionParams::default(),
+            calibration: CalibrationParams::default(),
+            control: ControlParams::default(),
+            conditioning: Conditioning::Automatic(PreheatParams::default()),
+            supervisor: SupervisorParams::default(),
+        }
+    }
+}
+
+/// Invalid session parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SessionError {
+    /// Vision parameters.
+    #[error(transparent)]
+    Vision(#[from] VisionError),
+    /// Calibration parameters.
+    #[error(transparent)]
+    Calibration(#[from] CalibrationError),
+    /// Controller parameters.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+    /// Preheat parameters.
+    #[error(transparent)]
+    Preheat(#[from] PreheatError),
+    /// Supervisor parameters.
+    #[error("invalid supervisor parameter `{field}` = {value}: {reason}")]
+    Supervisor {
+        /// The field of [`SupervisorParams`].
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The rule it breaks.
+        reason: &'static str,
+    },
+}
+
+/// Why the supervisor stopped the cut.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Fault {
+    /// The camera returned an error.
+    #[error("camera error ({kind:?}): {message}")]
+    Camera {
+        /// Its kind.
+        kind: ErrorKind,
+        /// Its description.
+        message: String,
+    },
+    /// The camera stream ended before the path did.
+    #[error("camera stream ended")]
+    EndOfStream,
+    /// No frame arrived within [`SupervisorParams::frame_timeout`].
+    #[error("no frame for {waited:.3} s (timeout {timeout} s)")]
+    FrameTimeout {
+        /// Time since the last frame, s.
+        waited: f64,
+        /// The timeout, s.
+        timeout: f64,
+    },
+    /// A frame's timestamp did not increase.
+    #[error("frame timestamp {t} does not follow {previous}")]
+    TimestampNotIncreasing {
+        /// The previous frame's timestamp, s.
+        previous: f64,
+        /// This frame's timestamp, s.
+        t: f64,
+    },
+    /// The interval between frames exceeded [`SupervisorParams::max_dt`].
+    #[error("frame interval {dt:.4} s exceeds {max} s")]
+    FrameIntervalTooLong {
+        /// The interval, s.
+        dt: f64,
+        /// The limit, s.
+        max: f64,
+    },
+    /// The frame size changed.
+    #[error("frame size changed from {expected:?} to {got:?}")]
+    FrameSizeChanged {
+        /// The first frame's size.
+        expected: (u32, u32),
+        /// This frame's size.
+        got: (u32, u32),
+    },
+    /// The torch reported an error.
+    #[error("actuator error ({kind:?}): {message}")]
+    Actuator {
+        /// Its kind.
+        kind: ErrorKind,
+        /// Its description.
+        message: String,
+    },
+    /// Telemetry could not be recorded.
+    #[error("telemetry: {0}")]
+    Telemetry(String),
+    /// Calibration failed.
+    #[error("calibration failed: {0}")]
+    Calibration(CalibrationError),
+    /// The pool was lost during control for longer than the grace time.
+    #[error("pool lost for {duration:.3} s during control (grace {grace} s)")]
+    PoolLost {
+        /// How long it was lost, s.
+        duration: f64,
+        /// The grace time, s.
+        grace: f64,
+    },
+    /// Automatic conditioning timed out.
+    #[error("surface not ready after the preheat timeout of {timeout} s")]
+    PreheatTimeout {
+        /// The timeout, s.
+        timeout: f64,
+    },
+    /// A value that must be finite was not.
+    #[error("non-finite {what}")]
+    NonFinite {
+        /// Which value.
+        what: &'static str,
+    },
+}
+
+/// Why a session ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// The torch reached the end of the path.
+    PathComplete,
+    /// [`CuttingSession::request_stop`] was called.
+    Requested,
+    /// The supervisor aborted.
+    Fault(Fault),
+}
+
+/// What to do after one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    /// The phase after this tick.
+    pub phase: Phase,
+    /// Whether the cutting oxygen must be engaged.
+    pub oxygen: bool,
+    /// The motion to command (speed 0 outside control).
+    pub command: MotionCommand,
+    /// What this tick measured and commanded.
+    pub sample: Sample,
+}
+
+/// One cut along one path (paper §4, §7).
+#[derive(Debug, Clone)]
+pub struct CuttingSession {
+    params: SessionParams,
+    path: CutPath,
+    phase: Phase,
+    stop_reason: Option<StopReason>,
+    calibrator: Calibrator,
+    analyzer: Option<FrameAnalyzer>,
+    features: PoolFeatures,
+    preheat: Option<PreheatMonitor>,
+    controller: SpeedController,
+    conditioning_frames: usize,
+    frame_size: Option<(u32, u32)>,
+    last_t: Option<f64>,
+    position: f64,
+    pool_lost_since: Option<f64>,
+    /// The controller's latest commanded acceleration, m/s² (`None` before the first control tick).
+    acceleration: Option<f64>,
+}
+
+impl CuttingSession {
+    /// A session that will cut along `path`, starting in [`Phase::Calibration`].
+    ///
+    /// # Errors
+    /// [`SessionError`] naming the invalid parameter.
+    pub fn new(params: SessionParams, path: CutPath) -> Result<Self, SessionError> {
+        let s = &params.supervisor;
+        for (field, value) in [
+            ("frame_timeout", s.frame_timeout),
+            ("max_dt", s.max_dt),
+            ("pool_lost_grace", s.pool_lost_grace),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SessionError::Supervisor {
+                    field,
+                    value,
+                    reason: "must be finite and > 0",
+                });
+            }
+        }
+        if !(0.0..=1.0).contains(&s.min_state) {
+            return Err(SessionError::Supervisor {
+                field: "min_state",
+                value: s.min_state,
+                reason: "must be in [0, 1]",
+            });
+        }
+        let preheat = match params.conditioning {
+            Conditioning::Automatic(p) => Some(PreheatMonitor::new(p)?),
+            _ => None,
+        };
+        Ok(Self {
+            calibrator: Calibrator::new(&params.vision, params.calibration)?,
+            controller: SpeedController::new(params.control)?,
+            params,
+            path,
+            phase: Phase::Calibration,
+            stop_reason: None,
+            analyzer: None,
+            features: PoolFeatures::default(),
+            preheat,
+            conditioning_frames: 0,
+            frame_size: None,
+            last_t: None,
+            position: 0.0,
+            pool_lost_since: None,
+            acceleration: None,
+        })
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// Why the session ended, once it has.
+    pub fn stop_reason(&self) -> Option<&StopReason> {
+        self.stop_reason.as_ref()
+    }
+
+    /// The path being cut.
+    pub fn path(&self) -> &CutPath {
+        &self.path
+    }
+
+    /// Arc length reached along the path, m.
+    pub fn position(&self) -> f64 {
+        self.position
+    }
+
+    /// The latest frame's vision features (empty before calibration completes).
+    pub fn features(&self) -> &PoolFeatures {
+        &self.features
+    }
+
+    /// The calibration, once complete.
+    pub fn calibration(&self) -> Option<&crate::vision::Calibration> {
+        self.analyzer.as_ref().map(FrameAnalyzer::calibration)
+    }
+
+    /// Ends conditioning now (the operator's trigger, paper §7): the next frame is the first
+    /// control tick. Returns whether the session was conditioning.
+    pub fn trigger_control(&mut self) -> bool {
+        if self.phase != Phase::Conditioning {
+            return false;
+        }
+        self.enter_control();
+        true
+    }
+
+    /// A clean, requested stop: oxygen off, speed 0, [`Phase::Finished`].
+    pub fn request_stop(&mut self) -> Output {
+        if !self.phase.is_stopped() {
+            self.stop(Phase::Finished, StopReason::Requested);
+        }
+        self.stopped_output(self.last_t.unwrap_or(0.0))
+    }
+
+    /// Reports that the last output could not be applied: aborts (oxygen off, speed 0).
+    pub fn actuator_fault(&mut self, kind: ErrorKind, message: impl Into<String>) -> Output {
+        self.abort(Fault::Actuator {
+            kind,
+            message: message.into(),
+        })
+    }
+
+    /// Call when no frame has arrived by time `now` (s, the camera's clock): aborts with
+    /// [`Fault::FrameTimeout`] once the last frame is older than the frame timeout.
+    pub fn watchdog(&mut self, now: f64) -> Option<Output> {
+        let last = self.last_t?;
+        let waited = now - last;
+        let timeout = self.params.supervisor.frame_timeout;
+        if self.phase.is_stopped() || waited <= timeout {
+            return None;
+        }
+        Some(self.abort(Fault::FrameTimeout { waited, timeout }))
+    }
+
+    /// Processes one frame (paper §4–§6) and returns what to apply. After the session has
+    /// stopped, every tick returns the same safe output (oxygen off, speed 0).
+    pub fn tick(&mut self, frame: Frame<'_>) -> Output {
+        if self.phase.is_stopped() {
+            return self.stopped_output(self.last_t.unwrap_or(0.0));
+        }
+        let t = frame.timestamp;
+        let dt = match self.check_frame(&frame) {
+            Ok(dt) => dt,
+            Err(fault) => return self.abort(fault),
+        };
+        self.last_t = Some(t);
+        let processed_in = self.phase;
+        let result = match self.phase {
+            Phase::Calibration => self.calibrate(frame),
+            Phase::Conditioning => self.condition(frame),
+            Phase::Control => self.control(frame, dt),
+            Phase::Finished | Phase::Aborted => Ok(()),
+        };
+        if let Err(fault) = result {
+            return self.abort(fault);
+        }
+        if self.phase.is_stopped() {
+            return self.stopped_output(t);
+        }
+        self.output(t, processed_in)
+    }
+
+    /// Runs the session on a rig until the path's end, a fault, or the camera's end of stream:
+    /// reads frames, applies each output to the torch, records every sample to `telemetry` and
+    /// flushes it on each phase change and at the end. Returns why it stopped.
+    ///
+    /// The torch is stopped ([`Torch::stop`]) before the first frame and whenever the session
+    /// stops; an actuator or telemetry error aborts the session in the same tick.
+    pub fn run<C, T, S>(&mut self, camera: &mut C, torch: &mut T, telemetry: &mut S) -> StopReason
+    where
+        C: Camera + ?Sized,
+        T: Torch + ?Sized,
+        S: TelemetrySink + ?Sized,
+    {
+        let mut oxygen = false;
+        if let Err(e) = torch.stop() {
+            let out = self.actuator_fault(e.kind(), format!("{e:?}"));
+            let _ = telemetry.record(&out.sample);
+        }
+        while !self.phase.is_stopped() {
+            let before = self.phase;
+            let mut out = match camera.next_frame() {
+                Ok(Some(frame)) => self.tick(frame),
+                Ok(None) => self.abort(Fault::EndOfStream),
+                Err(e) => self.abort(Fault::Camera {
+                    kind: e.kind(),
+                    message: format!("{e:?}"),
+                }),
+            };
+            if let Err((kind, message)) = apply(torch, &out, &mut oxygen) {
+                out = self.actuator_fault(kind, message);
+                let _ = torch.stop(); // the protective stop, retried once if it was what failed
+            }
+            if let Err(e) = telemetry.record(&out.sample) {
+                let _ = torch.stop();
+                let stop = self.abort(Fault::Telemetry(e.to_string()));
+                let _ = telemetry.record(&stop.sample);
+            }
+            if out.phase != before || self.phase.is_stopped() {
+                if let Err(e) = telemetry.flush() {
+                    let _ = torch.stop();
+                    self.abort(Fault::Telemetry(e.to_string()));
+                }
+            }
+        }
+        let _ = telemetry.flush();
+        self.stop_reason.clone().unwrap_or(StopReason::Requested)
+    }
+
+    /// Supervisor checks every frame must pass; returns the interval since the last frame.
+    fn check_frame(&mut self, frame: &Frame<'_>) -> Result<f64, Fault> {
+        let t = frame.timestamp;
+        if !t.is_finite() {
+            return Err(Fault::NonFinite {
+                what: "frame timestamp",
+            });
+        }
+        let size = frame.image.dimensions();
+        if let Some(expected) = self.frame_size {
+            if expected != size {
+                return Err(Fault::FrameSizeChanged {
+                    expected,
+                    got: size,
+                });
+            }
+        }
+        let dt = match self.last_t {
+            None => 0.0,
+            Some(previous) if t <= previous => {
+                return Err(Fault::TimestampNotIncreasing { previous, t })
+            }
+            Some(previous) => t - previous,
+        };
+        let max = self.params.supervisor.max_dt;
+        if dt > max {
+            return Err(Fault::FrameIntervalTooLong { dt, max });
+        }
+        self.frame_size = Some(size);
+        Ok(dt)
+    }
+
+    fn calibrate(&mut self, frame: Frame<'_>) -> Result<(), Fault> {
+        self.calibrator
+            .push(frame.image)
+            .map_err(Fault::Calibration)?;
+        if self.calibrator.is_complete() {
+            let calibration = self.calibrator.finish().map_err(Fault::Calibration)?;
+            let analyzer = FrameAnalyzer::new(self.params.vision, calibration)
+                .map_err(|e| Fault::Calibration(e.into()))?;
+            self.analyzer = Some(analyzer);
+            self.phase = Phase::Conditioning;
+            if let Conditioning::Frames(0) = self.params.conditioning {
+                self.enter_control();
+            }
+        }
+        Ok(())
+    }
+
+    fn analyze(&mut self, frame: Frame<'_>) -> Result<(), Fault> {
+        if let Some(analyzer) = self.analyzer.as_mut() {
+            analyzer.analyze_into(frame.image, &mut self.features);
+        }
+        if !self.features.state.is_finite() {
+            return Err(Fault::NonFinite {
+                what: "combustion state",
+            });
+        }
+        Ok(())
+    }
+
+    fn condition(&mut self, frame: Frame<'_>) -> Result<(), Fault> {
+        let t = frame.timestamp;
+        self.analyze(frame)?;
+        self.conditioning_frames += 1;
+        let ready = match (self.params.conditioning, self.preheat.as_mut()) {
+            (Conditioning::Frames(n), _) => self.conditioning_frames >= n,
+            (Conditioning::Automatic(p), Some(monitor)) => {
+                match monitor.update(t, &self.features) {
+                    PreheatStatus::Ready => true,
+                    PreheatStatus::Heating => false,
+                    PreheatStatus::TimedOut => {
+                        return Err(Fault::PreheatTimeout { timeout: p.timeout })
+                    }
+                }
+            }
+            _ => false,
+        };
+        if ready {
+            self.enter_control();
+        }
+        Ok(())
+    }
+
+    /// Oxygen on; the next frame is the first control tick, integrating from the last frame.
+    fn enter_control(&mut self) {
+        self.phase = Phase::Control;
+        self.controller.reset();
+        self.acceleration = None;
+        if let Some(t) = self.last_t {
+            // last_t is finite (checked on every frame), which is all start_at requires.
+            let _ = self.controller.start_at(t);
+        }
+        self.pool_lost_since = None;
+    }
+
+    fn control(&mut self, frame: Frame<'_>, dt: f64) -> Result<(), Fault> {
+        let t = frame.timestamp;
+        // The torch moved at the previous command's speed since the last frame.
+        self.position += self.controller.velocity() * dt;
+        self.analyze(frame)?;
+        let s = self.features.state;
+        let sup = self.params.supervisor;
+        if !self.features.pool_found() || s < sup.min_state {
+            let since = *self.pool_lost_since.get_or_insert(t);
+            if t - since > sup.pool_lost_grace {
+                return Err(Fault::PoolLost {
+                    duration: t - since,
+                    grace: sup.pool_lost_grace,
+                });
+            }
+        } else {
+            self.pool_lost_since = None;
+        }
+        let command = self.controller.update(s, t).map_err(|_| Fault::NonFinite {
+            what: "controller input",
+        })?;
+        self.acceleration = Some(command.acceleration);
+        if !self.position.is_finite() {
+            return Err(Fault::NonFinite { what: "position" });
+        }
+        if self.path.is_finished(self.position) {
+            self.position = self.path.length();
+            self.stop(Phase::Finished, StopReason::PathComplete);
+        }
+        Ok(())
+    }
+
+    fn stop(&mut self, phase: Phase, reason: StopReason) {
+        self.phase = phase;
+        self.stop_reason = Some(reason);
+    }
+
+    fn abort(&mut self, fault: Fault) -> Output {
+        if !self.phase.is_stopped() {
+            self.stop(Phase::Aborted, StopReason::Fault(fault));
+        }
+        self.stopped_output(self.last_t.unwrap_or(0.0))
+    }
+
+    fn sample(&self, t: f64, velocity: f64, acceleration: Option<f64>) -> Sample {
+        let reference = self.params.control.reference;
+        let calibrated = self.analyzer.is_some();
+        let f = &self.features;
+        let some = |v: f64| calibrated.then_some(v);
+        Sample {
+            t,
+            phase: self.phase,
+            position: self.position,
+            velocity,
+            acceleration,
+            convexity: f.convexity(),
+            intensity: some(f.intensity),
+            state: some(f.state),
+            raw_intensity: some(f.raw_intensity),
+            pool: calibrated.then(|| f.pool_found()),
+            convexity_ref: reference.convexity,
+            intensity_ref: reference.intensity,
+            state_ref: reference.state(),
+        }
+    }
+
+    /// The output of a tick processed in phase `processed_in`: its oxygen and motion follow that
+    /// phase (a transition takes effect from the next frame); `phase` is the phase after it.
+    fn output(&self, t: f64, processed_in: Phase) -> Output {
+        let (oxygen, speed, acceleration) = match processed_in {
+            Phase::Control => (true, self.controller.velocity(), self.acceleration),
+            _ => (false, 0.0, None),
+        };
+        let mut sample = self.sample(t, speed, acceleration);
+        sample.phase = processed_in;
+        Output {
+            phase: self.phase,
+            oxygen,
+            command: self.path.command(self.position, speed),
+            sample,
+        }
+    }
+
+    fn stopped_output(&self, t: f64) -> Output {
+        Output {
+            phase: self.phase,
+            oxygen: false,
+            command: self.path.command(self.position, 0.0),
+            sample: self.sample(t, 0.0, None),
+        }
+    }
+}
+
+/// Applies one output to the torch; on failure returns the error's kind and text.
+fn apply<T: Torch + ?Sized>(
+    torch: &mut T,
+    out: &Output,
+    oxygen: &mut bool,
+) -> Result<(), (ErrorKind, String)> {
+    let fail = |e: T::Error| (e.kind(), format!("{e:?}"));
+    if out.phase.is_stopped() {
+        torch.stop().map_err(fail)?;
+        *oxygen = false;
+        return Ok(());
+    }
+    if out.oxygen != *oxygen {
+        torch.set_oxygen(out.oxygen).map_err(fail)?;
+        *oxygen = out.oxygen;
+    }
+    torch.apply(&out.command).map_err(fail)
+}

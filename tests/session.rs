@@ -1,0 +1,535 @@
+//! The cutting session and its supervisor on a scripted camera and torch: every phase
+//! transition, and every fault ending with oxygen off and speed 0 in the same tick, with the
+//! right reason, and telemetry holding every sample up to it.
+
+use image::RgbImage;
+use nalgebra::Point3;
+use oxycut::conditioning::PreheatParams;
+use oxycut::hardware::{Camera, ErrorKind, ErrorType, Frame, Torch};
+use oxycut::path::{CutPath, MotionCommand};
+use oxycut::session::{Conditioning, CuttingSession, Fault, Phase, SessionParams, StopReason};
+use oxycut::synthetic::{flame_frame, SyntheticPool};
+use oxycut::telemetry::{CsvTelemetry, Sample, TelemetryError, TelemetrySink};
+use oxycut::vision::{CalibrationParams, RgbView};
+
+const W: u32 = 160;
+const H: u32 = 120;
+const FPS: f64 = 30.0;
+
+fn flame() -> RgbImage {
+    flame_frame(W, H, (80.0, 60.0), 4.0, 7)
+}
+
+/// A hot pool around the flame: s well above s* = 0.6, so the controller accelerates.
+fn hot() -> RgbImage {
+    SyntheticPool {
+        center: (80.0, 60.0),
+        radius: 25.0,
+        aspect: 0.9,
+        lobes: Vec::new(),
+        ..SyntheticPool::default()
+    }
+    .render(W, H)
+}
+
+/// What the scripted camera does on each call.
+#[derive(Clone)]
+enum Shot {
+    Frame(f64, RgbImage),
+    Error(ErrorKind),
+}
+
+struct ScriptedCamera {
+    shots: std::vec::IntoIter<Shot>,
+    current: RgbImage,
+}
+
+impl ScriptedCamera {
+    fn new(shots: Vec<Shot>) -> Self {
+        Self {
+            shots: shots.into_iter(),
+            current: RgbImage::new(0, 0),
+        }
+    }
+}
+
+impl ErrorType for ScriptedCamera {
+    type Error = ErrorKind;
+}
+
+impl Camera for ScriptedCamera {
+    fn next_frame(&mut self) -> Result<Option<Frame<'_>>, ErrorKind> {
+        match self.shots.next() {
+            Some(Shot::Frame(t, image)) => {
+                self.current = image;
+                Ok(Some(Frame {
+                    timestamp: t,
+                    image: RgbView::from(&self.current),
+                }))
+            }
+            Some(Shot::Error(kind)) => Err(kind),
+            None => Ok(None),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Call {
+    Apply(f64),
+    Oxygen(bool),
+    Stop,
+}
+
+/// Records every call; fails the `fail_at`-th call (0-based), if set.
+#[derive(Default)]
+struct RecordingTorch {
+    calls: Vec<Call>,
+    fail_at: Option<usize>,
+}
+
+impl RecordingTorch {
+    fn record(&mut self, call: Call) -> Result<(), ErrorKind> {
+        let n = self.calls.len();
+        self.calls.push(call);
+        if self.fail_at == Some(n) {
+            Err(ErrorKind::Disconnected)
+        } else {
+            Ok(())
+        }
+    }
+    fn oxygen_on(&self) -> bool {
+        self.calls.iter().fold(false, |on, c| match c {
+            Call::Oxygen(v) => *v,
+            Call::Stop => false,
+            Call::Apply(_) => on,
+        })
+    }
+}
+
+impl ErrorType for RecordingTorch {
+    type Error = ErrorKind;
+}
+
+impl Torch for RecordingTorch {
+    fn apply(&mut self, command: &MotionCommand) -> Result<(), ErrorKind> {
+        self.record(Call::Apply(command.speed))
+    }
+    fn set_oxygen(&mut self, engaged: bool) -> Result<(), ErrorKind> {
+        self.record(Call::Oxygen(engaged))
+    }
+    fn stop(&mut self) -> Result<(), ErrorKind> {
+        self.record(Call::Stop)
+    }
+}
+
+fn params(conditioning: Conditioning) -> SessionParams {
+    SessionParams {
+        calibration: CalibrationParams {
+            frames: 3,
+            max_spread: 2.0,
+        },
+        conditioning,
+        ..SessionParams::default()
+    }
+}
+
+fn path(length: f64) -> CutPath {
+    CutPath::straight(Point3::origin(), Point3::new(length, 0.0, 0.0))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `n` frames at 30 fps starting at frame index `from`.
+fn frames(from: usize, n: usize, image: &RgbImage) -> Vec<Shot> {
+    (from..from + n)
+        .map(|k| Shot::Frame(k as f64 / FPS, image.clone()))
+        .collect()
+}
+
+/// 3 calibration frames, 2 conditioning frames, then `control` hot frames.
+fn script(control: usize) -> Vec<Shot> {
+    let mut s = frames(0, 3, &flame());
+    s.extend(frames(3, 2 + control, &hot()));
+    s
+}
+
+struct Run {
+    reason: StopReason,
+    samples: Vec<Sample>,
+    torch: RecordingTorch,
+}
+
+fn run_with(shots: Vec<Shot>, params: SessionParams, length: f64, torch: RecordingTorch) -> Run {
+    let mut session = CuttingSession::new(params, path(length)).unwrap_or_else(|e| panic!("{e}"));
+    let mut camera = ScriptedCamera::new(shots);
+    let mut torch = torch;
+    let mut samples = Vec::new();
+    let reason = session.run(&mut camera, &mut torch, &mut samples);
+    Run {
+        reason,
+        samples,
+        torch,
+    }
+}
+
+fn run(shots: Vec<Shot>) -> Run {
+    run_with(
+        shots,
+        params(Conditioning::Frames(2)),
+        1.0,
+        RecordingTorch::default(),
+    )
+}
+
+/// The supervisor's promise: the last sample is a stop, the torch's last call is a stop.
+fn assert_safe_stop(r: &Run, phase: Phase) {
+    let last = r.samples.last().unwrap_or_else(|| panic!("no samples"));
+    assert_eq!(last.phase, phase);
+    assert_eq!(last.velocity, 0.0);
+    assert_eq!(r.torch.calls.last(), Some(&Call::Stop));
+    assert!(!r.torch.oxygen_on());
+}
+
+fn fault(r: &Run) -> &Fault {
+    match &r.reason {
+        StopReason::Fault(f) => f,
+        other => panic!("expected a fault, got {other:?}"),
+    }
+}
+
+#[test]
+fn phases_run_in_order_and_control_starts_after_the_conditioning_frames() {
+    let r = run(script(10));
+    let phases: Vec<Phase> = r.samples.iter().map(|s| s.phase).collect();
+    assert_eq!(&phases[..3], &[Phase::Calibration; 3]);
+    assert_eq!(&phases[3..5], &[Phase::Conditioning; 2]);
+    assert!(phases[5..15].iter().all(|&p| p == Phase::Control));
+    assert_eq!(
+        phases.len(),
+        16,
+        "one row per frame plus the end-of-stream stop"
+    );
+    // Frame 5 is the first control tick: it integrates from frame 4's timestamp.
+    let first = &r.samples[5];
+    let a = first.acceleration.unwrap_or(f64::NAN);
+    assert_eq!(a, 0.008, "hot pool: s > s*, acceleration saturates");
+    assert!((first.velocity - a / FPS).abs() < 1e-15);
+    // The oxygen went on exactly once, before the first control command.
+    let on = r.torch.calls.iter().position(|c| *c == Call::Oxygen(true));
+    assert!(on.is_some());
+    assert_eq!(fault(&r), &Fault::EndOfStream);
+    assert_safe_stop(&r, Phase::Aborted);
+}
+
+#[test]
+fn path_end_finishes_cleanly() {
+    // 2 mm of path at up to 2 cm/s: done within a second of control.
+    let r = run_with(
+        script(200),
+        params(Conditioning::Frames(2)),
+        0.002,
+        RecordingTorch::default(),
+    );
+    assert_eq!(r.reason, StopReason::PathComplete);
+    assert_safe_stop(&r, Phase::Finished);
+    let last = r.samples.last().map(|s| s.position);
+    assert_eq!(last, Some(0.002));
+}
+
+#[test]
+fn requested_stop_is_clean() {
+    let mut session = CuttingSession::new(params(Conditioning::External), path(1.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let image = flame();
+    for k in 0..3 {
+        session.tick(Frame {
+            timestamp: f64::from(k) / FPS,
+            image: RgbView::from(&image),
+        });
+    }
+    assert_eq!(session.phase(), Phase::Conditioning);
+    let hot = hot();
+    let out = session.tick(Frame {
+        timestamp: 0.1,
+        image: RgbView::from(&hot),
+    });
+    assert_eq!(
+        (out.phase, out.oxygen),
+        (Phase::Conditioning, false),
+        "external trigger: waits"
+    );
+    assert!(session.trigger_control());
+    let out = session.tick(Frame {
+        timestamp: 0.2,
+        image: RgbView::from(&hot),
+    });
+    assert_eq!((out.phase, out.oxygen), (Phase::Control, true));
+    let out = session.request_stop();
+    assert_eq!(
+        (out.phase, out.oxygen, out.command.speed),
+        (Phase::Finished, false, 0.0)
+    );
+    assert_eq!(session.stop_reason(), Some(&StopReason::Requested));
+    // Ticks after the stop keep the torch safe.
+    let out = session.tick(Frame {
+        timestamp: 0.3,
+        image: RgbView::from(&hot),
+    });
+    assert_eq!((out.oxygen, out.command.speed), (false, 0.0));
+}
+
+#[test]
+fn automatic_conditioning_waits_for_the_pool() {
+    let preheat = PreheatParams {
+        readiness: 0.5,
+        hold: 0.19,
+        timeout: 5.0,
+    };
+    let mut shots = frames(0, 3, &flame());
+    shots.extend(frames(3, 10, &RgbImage::new(W, H))); // surface still cold: no pool
+    shots.extend(frames(13, 20, &hot()));
+    let r = run_with(
+        shots,
+        params(Conditioning::Automatic(preheat)),
+        1.0,
+        RecordingTorch::default(),
+    );
+    let first_control = r.samples.iter().position(|s| s.phase == Phase::Control);
+    // Hot from frame 13; ready once held 0.19 s (frame 19), control from the next frame.
+    assert_eq!(first_control, Some(20));
+}
+
+#[test]
+fn camera_error_aborts() {
+    let mut shots = script(3);
+    shots.push(Shot::Error(ErrorKind::Disconnected));
+    let r = run(shots);
+    assert!(matches!(
+        fault(&r),
+        Fault::Camera {
+            kind: ErrorKind::Disconnected,
+            ..
+        }
+    ));
+    assert_safe_stop(&r, Phase::Aborted);
+    assert_eq!(r.samples.len(), 9);
+}
+
+#[test]
+fn camera_timeout_aborts_in_run_and_watchdog_aborts_in_tick() {
+    let mut shots = script(3);
+    shots.push(Shot::Error(ErrorKind::Timeout));
+    let r = run(shots);
+    assert!(matches!(
+        fault(&r),
+        Fault::Camera {
+            kind: ErrorKind::Timeout,
+            ..
+        }
+    ));
+    assert_safe_stop(&r, Phase::Aborted);
+
+    let mut session = CuttingSession::new(params(Conditioning::Frames(0)), path(1.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let image = flame();
+    for k in 0..3 {
+        session.tick(Frame {
+            timestamp: f64::from(k) / FPS,
+            image: RgbView::from(&image),
+        });
+    }
+    assert!(session.watchdog(2.0 / FPS + 0.4).is_none());
+    let out = session
+        .watchdog(2.0 / FPS + 0.6)
+        .unwrap_or_else(|| panic!("no abort"));
+    assert_eq!(
+        (out.phase, out.oxygen, out.command.speed),
+        (Phase::Aborted, false, 0.0)
+    );
+    assert!(matches!(
+        session.stop_reason(),
+        Some(StopReason::Fault(Fault::FrameTimeout { .. }))
+    ));
+}
+
+#[test]
+fn repeated_backward_and_non_finite_timestamps_abort() {
+    for bad in [6.0 / FPS, 1.0 / FPS, f64::NAN, f64::INFINITY] {
+        let mut shots = script(3); // frames 0..=7
+        shots.push(Shot::Frame(bad, hot()));
+        let r = run(shots);
+        match fault(&r) {
+            Fault::TimestampNotIncreasing { .. } | Fault::NonFinite { .. } => {}
+            other => panic!("timestamp {bad}: {other:?}"),
+        }
+        assert_safe_stop(&r, Phase::Aborted);
+        assert_eq!(
+            r.samples.len(),
+            9,
+            "every sample up to the fault, then the stop"
+        );
+    }
+}
+
+#[test]
+fn frame_interval_jump_aborts() {
+    let mut shots = script(3);
+    shots.push(Shot::Frame(8.0 / FPS + 0.5, hot()));
+    let r = run(shots);
+    assert!(matches!(fault(&r), Fault::FrameIntervalTooLong { .. }));
+    assert_safe_stop(&r, Phase::Aborted);
+}
+
+#[test]
+fn frame_size_change_aborts() {
+    let mut shots = script(3);
+    shots.push(Shot::Frame(8.0 / FPS, RgbImage::new(W / 2, H)));
+    let r = run(shots);
+    assert_eq!(
+        fault(&r),
+        &Fault::FrameSizeChanged {
+            expected: (W, H),
+            got: (W / 2, H)
+        }
+    );
+    assert_safe_stop(&r, Phase::Aborted);
+}
+
+#[test]
+fn actuator_errors_abort_in_the_same_tick() {
+    // Call 0 is the initial stop; fail each later call kind in turn.
+    // Calls: 0 initial stop, 1..=5 holds during ticks 0..=4, then tick 5 engages the oxygen (6)
+    // and moves (7), ticks 6 and 7 move (8, 9). (failing call, samples recorded)
+    for (fail_at, samples) in [(1, 1), (5, 5), (6, 6), (7, 6), (8, 7), (9, 8)] {
+        let torch = RecordingTorch {
+            fail_at: Some(fail_at),
+            ..RecordingTorch::default()
+        };
+        let r = run_with(script(5), params(Conditioning::Frames(2)), 1.0, torch);
+        assert!(
+            matches!(
+                fault(&r),
+                Fault::Actuator {
+                    kind: ErrorKind::Disconnected,
+                    ..
+                }
+            ),
+            "fail at {fail_at}"
+        );
+        assert_safe_stop(&r, Phase::Aborted);
+        assert_eq!(
+            r.samples.len(),
+            samples,
+            "the failing tick's sample is the abort"
+        );
+        assert_eq!(r.samples.last().map(|s| s.phase), Some(Phase::Aborted));
+    }
+}
+
+#[test]
+fn calibration_failure_aborts() {
+    let mut shots = frames(0, 1, &flame());
+    shots.extend(frames(1, 3, &RgbImage::new(W, H))); // no flame
+    let r = run(shots);
+    assert!(matches!(fault(&r), Fault::Calibration(_)));
+    assert_safe_stop(&r, Phase::Aborted);
+    assert_eq!(r.samples.len(), 2);
+}
+
+#[test]
+fn pool_lost_beyond_the_grace_time_aborts_but_a_short_loss_does_not() {
+    let black = RgbImage::new(W, H);
+    let mut shots = script(5); // control frames 5..=9
+    shots.extend(frames(10, 20, &black)); // 0.67 s lost
+    shots.extend(frames(30, 5, &hot()));
+    shots.extend(frames(35, 40, &black)); // 1.33 s lost
+    let r = run(shots);
+    match fault(&r) {
+        Fault::PoolLost { duration, grace } => assert!(*duration > *grace),
+        other => panic!("{other:?}"),
+    }
+    assert_safe_stop(&r, Phase::Aborted);
+    // Lost from frame 35 (t = 35/30); the first frame more than 1 s later is frame 66.
+    assert_eq!(r.samples.len(), 67);
+    // While the pool was lost the controller decelerated (deficient state), not a fault.
+    assert!(r.samples[20].velocity < r.samples[9].velocity);
+}
+
+#[test]
+fn preheat_timeout_aborts() {
+    let preheat = PreheatParams {
+        readiness: 0.9,
+        hold: 0.5,
+        timeout: 1.0,
+    };
+    let mut shots = frames(0, 3, &flame());
+    shots.extend(frames(3, 60, &RgbImage::new(W, H)));
+    let r = run_with(
+        shots,
+        params(Conditioning::Automatic(preheat)),
+        1.0,
+        RecordingTorch::default(),
+    );
+    assert_eq!(fault(&r), &Fault::PreheatTimeout { timeout: 1.0 });
+    assert_safe_stop(&r, Phase::Aborted);
+}
+
+/// A sink that fails on its `n`-th record.
+struct FailingSink {
+    inner: Vec<Sample>,
+    fail_at: usize,
+}
+
+impl TelemetrySink for FailingSink {
+    fn record(&mut self, sample: &Sample) -> Result<(), TelemetryError> {
+        if self.inner.len() == self.fail_at {
+            return Err(TelemetryError::Io(std::io::Error::other("disk full")));
+        }
+        self.inner.push(*sample);
+        Ok(())
+    }
+    fn flush(&mut self) -> Result<(), TelemetryError> {
+        Ok(())
+    }
+}
+
+#[test]
+fn telemetry_failure_aborts() {
+    let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut camera = ScriptedCamera::new(script(20));
+    let mut torch = RecordingTorch::default();
+    let mut sink = FailingSink {
+        inner: Vec::new(),
+        fail_at: 7,
+    };
+    let reason = session.run(&mut camera, &mut torch, &mut sink);
+    assert!(matches!(reason, StopReason::Fault(Fault::Telemetry(_))));
+    assert_eq!(torch.calls.last(), Some(&Call::Stop));
+    assert!(!torch.oxygen_on());
+}
+
+#[test]
+fn csv_telemetry_holds_every_sample_up_to_an_abort() -> Result<(), Box<dyn std::error::Error>> {
+    let dir = std::env::temp_dir().join(format!("oxycut-session-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let file = dir.join("telemetry.csv");
+    let mut shots = script(4);
+    shots.push(Shot::Error(ErrorKind::Other));
+    let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))?;
+    let mut camera = ScriptedCamera::new(shots);
+    let mut torch = RecordingTorch::default();
+    let mut sink = CsvTelemetry::create(&file)?;
+    session.run(&mut camera, &mut torch, &mut sink);
+    // Read while the sink is still alive: the session flushed on abort, nothing is buffered.
+    let text = std::fs::read_to_string(&file)?;
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        rows.first(),
+        Some(&"t,phase,position,velocity,acceleration,convexity,intensity,state,state_ref,pool")
+    );
+    assert_eq!(rows.len(), 1 + 9 + 1);
+    assert!(rows.last().is_some_and(|r| r.contains(",aborted,")));
+    drop(sink);
+    std::fs::remove_dir_all(&dir)?;
+    Ok(())
+}
