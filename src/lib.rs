@@ -6,6 +6,7 @@ pub mod conditioning;
 pub mod control;
 pub mod hardware;
 pub mod path;
+pub mod replay;
 pub mod session;
 pub mod state;
 pub mod synthetic;

@@ -286,6 +286,8 @@ pub struct CuttingSession {
     pool_lost_since: Option<f64>,
     /// The controller's latest commanded acceleration, m/s² (`None` before the first control tick).
     acceleration: Option<f64>,
+    /// Whether `features` holds a frame's analysis (false during calibration).
+    analyzed: bool,
 }
 
 impl CuttingSession {
@@ -335,6 +337,7 @@ impl CuttingSession {
             position: 0.0,
             pool_lost_since: None,
             acceleration: None,
+            analyzed: false,
         })
     }
 
@@ -533,6 +536,7 @@ impl CuttingSession {
     fn analyze(&mut self, frame: Frame<'_>) -> Result<(), Fault> {
         if let Some(analyzer) = self.analyzer.as_mut() {
             analyzer.analyze_into(frame.image, &mut self.features);
+            self.analyzed = true;
         }
         if !self.features.state.is_finite() {
             return Err(Fault::NonFinite {
@@ -623,7 +627,7 @@ impl CuttingSession {
 
     fn sample(&self, t: f64, velocity: f64, acceleration: Option<f64>) -> Sample {
         let reference = self.params.control.reference;
-        let calibrated = self.analyzer.is_some();
+        let calibrated = self.analyzed;
         let f = &self.features;
         let some = |v: f64| calibrated.then_some(v);
         Sample {
