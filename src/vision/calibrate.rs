@@ -23,7 +23,7 @@ use super::{
 pub struct Calibration {
     /// `(x_c, y_c)`, the torch flame's centroid, px. Finite; may lie off the frame.
     pub centroid: Centroid,
-    /// `I_cal`, the raw intensity of the flame alone. Finite and > 0.
+    /// `I_cal`, the raw intensity of the flame alone. Finite and ≥ 1e-100.
     pub baseline: f64,
 }
 
@@ -92,7 +92,8 @@ pub enum CalibrationError {
         /// The tolerance, px.
         tolerance: f64,
     },
-    /// The flame's baseline intensity is zero (or not finite): `Ĩ` would be undefined.
+    /// The flame's baseline intensity is zero (below 1e-100, or not finite): `Ĩ` would be
+    /// undefined.
     #[error(
         "baseline intensity is {baseline}: the flame gives no weighted intensity at its centroid"
     )]
@@ -296,7 +297,7 @@ impl Calibrator {
         gaussian_table_into(centroid.y, self.vision.sigma_y, h, &mut gy);
         let rows = self.weight_sum.chunks_exact(w.max(1) as usize);
         let baseline = separable_sum(rows, &gx, &gy, |v: f64| v) / n as f64;
-        if !(baseline.is_finite() && baseline > 0.0) {
+        if !(baseline.is_finite() && baseline >= super::MIN_BASELINE) {
             return Err(CalibrationError::ZeroBaseline { baseline });
         }
         Ok(Calibration { centroid, baseline })

@@ -219,7 +219,8 @@ pub fn signed_polygon_distance(contour: &[Pixel], point: Centroid) -> f64 {
     };
     let (px, py) = (point.x, point.y);
     let mut v = (f64::from(last.x), f64::from(last.y));
-    let (mut min_num, mut min_den) = (f64::MAX, 1.0);
+    // OpenCV starts from FLT_MAX; infinity keeps far centroids (> 1e19 px) from looking near.
+    let (mut min_num, mut min_den) = (f64::INFINITY, 1.0);
     let mut crossings = 0u32;
     for p in contour {
         let v0 = v;

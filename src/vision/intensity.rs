@@ -55,10 +55,11 @@ impl ColorWeights {
 /// (one factor of eq. 1).
 pub fn gaussian_table_into(center: f64, sigma: f64, len: u32, out: &mut Vec<f64>) {
     out.clear();
-    let inv = 1.0 / (2.0 * sigma * sigma);
+    // In units of sigma: finite for every sigma > 0 (1 / 2σ² would overflow for tiny sigmas and
+    // turn the centre pixel's 0 · ∞ into NaN).
     out.extend((0..len).map(|k| {
-        let d = f64::from(k) - center;
-        (-(d * d) * inv).exp()
+        let z = (f64::from(k) - center) / sigma;
+        (-0.5 * z * z).exp()
     }));
 }
 

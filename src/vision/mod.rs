@@ -64,7 +64,8 @@ pub struct VisionParams {
     pub sigma_x: f64,
     /// `σ_Y`, Gaussian decay along y, px (§5 C: 30). Must be finite and > 0.
     pub sigma_y: f64,
-    /// Colour weights (§5 C: 0.01, 0.04, 0.16). Finite, ≥ 0, strictly increasing R < G < B.
+    /// Colour weights (§5 C: 0.01, 0.04, 0.16). Finite, ≥ 0, strictly increasing R < G < B,
+    /// at most 1e100.
     pub weights: ColorWeights,
     /// Largest distance from the flame centroid to a blob's contour for it to be the pool, px
     /// (§5 B "closest to the torch flame centroid"; default 60). Finite and ≥ 0.
@@ -88,6 +89,11 @@ impl Default for VisionParams {
         }
     }
 }
+
+/// Largest accepted colour weight: with at most 2⁶⁴ pixels the weighted sum stays finite.
+const MAX_WEIGHT: f64 = 1e100;
+/// Smallest accepted baseline: `I / I_cal` stays finite for any finite `I` below 1e200.
+pub(crate) const MIN_BASELINE: f64 = 1e-100;
 
 fn invalid(field: &'static str, value: f64, reason: &'static str) -> VisionError {
     VisionError::InvalidParameter {
@@ -139,6 +145,13 @@ impl VisionParams {
                 "must be > weights.green (w_G < w_B)",
             ));
         }
+        if w.blue > MAX_WEIGHT {
+            return Err(invalid(
+                "weights.blue",
+                w.blue,
+                "must be <= 1e100 (the sum must stay finite)",
+            ));
+        }
         if finite("max_distance", self.max_distance)? < 0.0 {
             return Err(invalid("max_distance", self.max_distance, "must be >= 0"));
         }
@@ -158,7 +171,13 @@ impl Calibration {
     pub fn validate(&self) -> Result<(), VisionError> {
         finite("centroid.x", self.centroid.x)?;
         finite("centroid.y", self.centroid.y)?;
-        positive("baseline", self.baseline)?;
+        if positive("baseline", self.baseline)? < MIN_BASELINE {
+            return Err(invalid(
+                "baseline",
+                self.baseline,
+                "must be >= 1e-100 (Ĩ must stay finite)",
+            ));
+        }
         Ok(())
     }
 }
@@ -368,6 +387,7 @@ mod tests {
             ("weights.green", Box::new(|p| p.weights.green = 0.01)),
             ("weights.blue", Box::new(|p| p.weights.blue = 0.04)),
             ("weights.blue", Box::new(|p| p.weights.blue = f64::NAN)),
+            ("weights.blue", Box::new(|p| p.weights.blue = 1e300)),
             ("max_distance", Box::new(|p| p.max_distance = -1.0)),
             ("max_distance", Box::new(|p| p.max_distance = f64::INFINITY)),
             ("saturation", Box::new(|p| p.saturation = 0.0)),
