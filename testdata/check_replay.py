@@ -229,7 +229,6 @@ def main(argv=None):
             reader = csv.reader(f)
             header = next(reader, None)
             rows = [dict(zip(HEADER, r)) for r in reader]
-            widths = None
     except OSError as e:
         print(f"error: {args.telemetry}: {e}", file=sys.stderr)
         return 2
@@ -251,7 +250,10 @@ def main(argv=None):
     # --- rows and phases ----------------------------------------------------------------
     F = len(paths)
     n_rows = len(rows)
-    chk.ok(n_rows in (F, F + 1), f"{n_rows} telemetry rows for {F} frames (expected {F} or {F + 1})")
+    why = ""
+    if n_rows < F and rows and rows[-1]["phase"] in ("finished", "aborted"):
+        why = f"; the session stopped ({rows[-1]['phase']}) on frame {n_rows - 1} and read no further frames"
+    chk.ok(n_rows in (F, F + 1), f"{n_rows} telemetry rows for {F} frames (expected {F} or {F + 1}){why}")
     frame_rows = rows[:F]
     stop_row = rows[F] if n_rows == F + 1 else None
     phases = [r["phase"] for r in rows]
