@@ -139,7 +139,8 @@ fn run(args: &Args) -> Result<ExitCode, String> {
         StopReason::Fault(f) => format!("aborted: {f}"),
     };
     eprintln!(
-        "replay: {} frames; {how}; position {:.6} m (dry-run torch {:.6} m); telemetry {}",
+        "replay: {} of {} frames; {how}; position {:.6} m (dry-run torch {:.6} m); telemetry {}",
+        camera.frames_read(),
         camera.len(),
         session.position(),
         torch.position(),

@@ -193,6 +193,11 @@ impl ImageSequence {
         }
     }
 
+    /// Frames delivered so far.
+    pub fn frames_read(&self) -> usize {
+        self.next
+    }
+
     /// Number of frames.
     pub fn len(&self) -> usize {
         self.frames.len()

@@ -1,0 +1,40 @@
+//! Any dimensions, stride, bytes, parameters and centroid through the public constructors:
+//! either a typed error, or features in range that equal the free functions'.
+#![no_main]
+
+#[path = "../../tests/common/invariants.rs"]
+mod invariants;
+mod input;
+
+use input::Input;
+use libfuzzer_sys::fuzz_target;
+use oxycut::vision::{analyze_frame, Calibration, Centroid, ColorWeights, FrameAnalyzer, RgbView, Thresholds, VisionParams};
+
+fuzz_target!(|data: &[u8]| {
+    let mut u = Input(data);
+    let (w, h, pad) = (u32::from(u.u8() % 64), u32::from(u.u8() % 64), usize::from(u.u8() % 8));
+    let params = VisionParams {
+        thresholds: Thresholds { red: u.u8(), green: u.u8(), blue: u.u8() },
+        sigma_x: u.f64_near(30.0),
+        sigma_y: u.f64_near(30.0),
+        weights: ColorWeights { red: u.f64_near(0.01), green: u.f64_near(0.04), blue: u.f64_near(0.16) },
+        max_distance: u.f64_near(60.0),
+        saturation: u.f64_near(10.0),
+        lambda: u.f64_near(0.5),
+    };
+    let cal = Calibration { centroid: Centroid::new(u.f64_near(20.0), u.f64_near(20.0)), baseline: u.f64_near(1.0) };
+    let Ok(view) = RgbView::new(w, h, 3 * w as usize + pad, u.rest()) else { return };
+    match FrameAnalyzer::new(params, cal) {
+        Err(_) => assert!(analyze_frame(view, &params, &cal).is_err(), "free function accepted what the analyzer refused"),
+        Ok(mut analyzer) => {
+            let fast = analyzer.analyze(view);
+            if let Err(e) = invariants::check_features(&fast, &params) {
+                panic!("{e}: {params:?} {cal:?}");
+            }
+            let reference = analyze_frame(view, &params, &cal).expect("valid parameters");
+            assert_eq!(fast.shape, reference.shape);
+            let bound = 1e-6 * reference.raw_intensity.abs() + 1e-5;
+            assert!((fast.raw_intensity - reference.raw_intensity).abs() <= bound);
+        }
+    }
+});
