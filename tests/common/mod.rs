@@ -1,1 +1,2 @@
 pub mod invariants;
+pub mod soak;
