@@ -146,6 +146,18 @@ fn run(args: &Args) -> Result<ExitCode, String> {
         torch.position(),
         args.telemetry.display()
     );
+    if let StopReason::Fault(fault) = &reason {
+        if *fault != Fault::EndOfStream {
+            let frame = camera
+                .frames_read()
+                .checked_sub(1)
+                .and_then(|k| camera.frames().get(k));
+            let at = frame.map_or("(before the first frame)".into(), |(p, _)| {
+                p.display().to_string()
+            });
+            eprintln!("error: {at}: {fault}");
+        }
+    }
     if let Some(c) = session.calibration() {
         eprintln!(
             "replay: calibration centroid ({}, {}), baseline {}",
