@@ -1,0 +1,164 @@
+//! Criterion benches of the vision feedback (paper §5), stage by stage, at three camera sizes on
+//! synthetic pools (`oxycut::synthetic`): the reusable [`FrameAnalyzer`] against the full-frame
+//! free functions it must agree with, and a "read every byte once" pass as the memory-bandwidth
+//! reference.
+//!
+//! ```text
+//! cargo bench --bench vision              # everything, a few minutes on 2 cores
+//! cargo bench --bench vision -- analyzer  # one group
+//! ```
+//!
+//! A bench of the controller step belongs in its own file (`benches/control.rs`) when the
+//! controller lands.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use image::RgbImage;
+use oxycut::synthetic::{Spark, SyntheticPool};
+use oxycut::vision::{
+    analyze_frame, convexity::find_pool, intensity::raw_intensity, segment::segment_into,
+    Calibration, Centroid, ClassMap, FrameAnalyzer, PoolFeatures, RgbView, VisionParams,
+};
+
+const SIZES: [(u32, u32); 3] = [(640, 480), (1280, 720), (1920, 1080)];
+
+/// Pool radii: small, typical, large (px).
+const POOLS: [(&str, f64); 3] = [("r12", 12.0), ("r40", 40.0), ("r120", 120.0)];
+
+/// A layered pool of radius `radius` at the frame centre, with three sparks around it.
+fn frame(width: u32, height: u32, radius: f64) -> (RgbImage, Calibration) {
+    let center = (f64::from(width) / 2.0, f64::from(height) / 2.0);
+    let sparks = (0..3)
+        .map(|k| Spark {
+            x: center.0 + radius + 30.0 + 25.0 * f64::from(k),
+            y: center.1 - 40.0 + 30.0 * f64::from(k),
+            length: 9.0,
+            angle: 0.6 * f64::from(k),
+        })
+        .collect();
+    let pool = SyntheticPool {
+        center,
+        radius,
+        sparks,
+        ..SyntheticPool::default()
+    };
+    let cal = Calibration {
+        centroid: Centroid::new(center.0 + 2.5, center.1 - 1.5),
+        baseline: 50.0,
+    };
+    (pool.render(width, height), cal)
+}
+
+fn id(name: &str, (w, h): (u32, u32)) -> BenchmarkId {
+    BenchmarkId::new(name, format!("{w}x{h}"))
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(900))
+}
+
+/// The largest byte of the frame, reading every byte once (a vectorised max): the
+/// memory-bandwidth floor of any full-frame pass.
+fn read_every_byte(frame: RgbView<'_>) -> u8 {
+    (0..frame.height())
+        .map(|y| frame.row(y).iter().fold(0u8, |m, &b| m.max(b)))
+        .fold(0u8, u8::max)
+}
+
+fn baseline(c: &mut Criterion) {
+    let mut g = c.benchmark_group("read_every_byte");
+    for size in SIZES {
+        let (img, _) = frame(size.0, size.1, 40.0);
+        g.throughput(Throughput::Bytes(u64::from(3 * size.0 * size.1)));
+        g.bench_function(id("r40", size), |b| {
+            b.iter(|| read_every_byte(black_box(RgbView::from(&img))))
+        });
+    }
+    g.finish();
+}
+
+fn segmentation(c: &mut Criterion) {
+    let mut g = c.benchmark_group("segment");
+    let params = VisionParams::default();
+    for size in SIZES {
+        let (img, _) = frame(size.0, size.1, 40.0);
+        let mut map = ClassMap::default();
+        g.bench_function(id("r40", size), |b| {
+            b.iter(|| segment_into(black_box(RgbView::from(&img)), &params.thresholds, &mut map))
+        });
+    }
+    g.finish();
+}
+
+fn pool_selection(c: &mut Criterion) {
+    let mut g = c.benchmark_group("pool");
+    let params = VisionParams::default();
+    for size in SIZES {
+        for (name, radius) in POOLS {
+            let (img, cal) = frame(size.0, size.1, radius);
+            let mut map = ClassMap::default();
+            segment_into(RgbView::from(&img), &params.thresholds, &mut map);
+            g.bench_function(id(&format!("find_pool/{name}"), size), |b| {
+                b.iter(|| find_pool(black_box(&map), cal.centroid, params.max_distance))
+            });
+        }
+    }
+    g.finish();
+}
+
+fn intensity(c: &mut Criterion) {
+    let mut g = c.benchmark_group("intensity");
+    let p = VisionParams::default();
+    for size in SIZES {
+        let (img, cal) = frame(size.0, size.1, 40.0);
+        let mut map = ClassMap::default();
+        segment_into(RgbView::from(&img), &p.thresholds, &mut map);
+        g.bench_function(id("raw_intensity/r40", size), |b| {
+            b.iter(|| {
+                raw_intensity(
+                    black_box(&map),
+                    cal.centroid,
+                    p.sigma_x,
+                    p.sigma_y,
+                    &p.weights,
+                )
+            })
+        });
+    }
+    g.finish();
+}
+
+fn whole_frame(c: &mut Criterion) {
+    let mut g = c.benchmark_group("frame");
+    let params = VisionParams::default();
+    for size in SIZES {
+        for (name, radius) in POOLS {
+            let (img, cal) = frame(size.0, size.1, radius);
+            let Ok(mut analyzer) = FrameAnalyzer::new(params, cal) else {
+                panic!("valid parameters rejected");
+            };
+            let mut out = PoolFeatures::default();
+            g.bench_function(id(&format!("analyzer/{name}"), size), |b| {
+                b.iter(|| analyzer.analyze_into(black_box(&img), &mut out))
+            });
+            if name == "r40" {
+                g.bench_function(id(&format!("analyze_frame/{name}"), size), |b| {
+                    b.iter(|| analyze_frame(black_box(&img), &params, &cal))
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = baseline, segmentation, pool_selection, intensity, whole_frame
+}
+criterion_main!(benches);
