@@ -18,8 +18,8 @@ use std::time::Instant;
 use clap::Parser;
 use image::{Rgb, RgbImage};
 use oxycut::vision::{
-    Calibration, CalibrationParams, Calibrator, Centroid, ColorWeights, FrameAnalyzer,
-    PoolFeatures, Thresholds, VisionParams,
+    segment::segment, Calibration, CalibrationParams, Calibrator, Centroid, ColorWeights,
+    FrameAnalyzer, PoolFeatures, RgbView, Thresholds, VisionParams,
 };
 
 /// The paper's vision feedback (Akl et al. §5) on recorded frames: pool convexity, intensity and
@@ -197,9 +197,10 @@ fn csv_row(path: &Path, f: &PoolFeatures, with_baseline: bool) -> String {
 }
 
 /// The segmented frame with the pool contour, its hull and the centroid drawn on it.
-fn overlay(analyzer: &FrameAnalyzer, f: &PoolFeatures) -> RgbImage {
+fn overlay(analyzer: &FrameAnalyzer, frame: &RgbImage, f: &PoolFeatures) -> RgbImage {
     use imageproc::drawing::{draw_cross_mut, draw_line_segment_mut};
-    let mut img = analyzer.class_map().to_image();
+    // The analyzer never segments the whole frame; the overlay (not timed) does.
+    let mut img = segment(RgbView::from(frame), &analyzer.params().thresholds).to_image();
     for p in &f.contour {
         if p.x >= 0 && p.y >= 0 && (p.x as u32) < img.width() && (p.y as u32) < img.height() {
             img.put_pixel(p.x as u32, p.y as u32, Rgb([255, 255, 255]));
@@ -284,7 +285,7 @@ fn run(args: &Args) -> Result<bool, String> {
         if let Some(dir) = &args.overlay {
             let name = path.file_stem().unwrap_or(path.as_os_str());
             let target = dir.join(name).with_extension("png");
-            if let Err(e) = overlay(&analyzer, &features).save(&target) {
+            if let Err(e) = overlay(&analyzer, &frame, &features).save(&target) {
                 eprintln!("error: {}: {e}", target.display());
                 all_ok = false;
             }

@@ -20,7 +20,7 @@
 //! reusable [`FrameAnalyzer`](super::FrameAnalyzer) must not allocate per frame. The tests check
 //! this module against imageproc contour for contour.
 
-use super::{segment::ClassMap, Centroid};
+use super::{segment::ClassMap, Centroid, RgbView};
 
 /// A pixel centre: x = column, y = row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
@@ -86,14 +86,26 @@ const WEST: usize = 4;
 /// Writes nothing when `start` is not blue. A single pixel gives one point; a one-pixel line is
 /// walked out and back.
 pub fn trace_outer_border(map: &ClassMap, start: Pixel, out: &mut Vec<Pixel>) {
+    let limit = 4 * (map.width() as usize * map.height() as usize) + 8;
+    trace_outer_border_by(|x, y| map.is_blue(x, y), start, limit, out);
+}
+
+/// [`trace_outer_border`] over any blue oracle (`false` outside the frame); `limit` bounds the
+/// steps (a border visits each pixel at most 4 times, so `4 · pixels + 8` never stops a trace).
+pub(crate) fn trace_outer_border_by(
+    is_blue: impl Fn(i64, i64) -> bool,
+    start: Pixel,
+    limit: usize,
+    out: &mut Vec<Pixel>,
+) {
     out.clear();
     let (sx, sy) = (i64::from(start.x), i64::from(start.y));
-    if !map.is_blue(sx, sy) {
+    if !is_blue(sx, sy) {
         return;
     }
     let blue_at = |x: i64, y: i64, d: usize| {
         let (dx, dy) = DIRS[d % 8];
-        map.is_blue(x + dx, y + dy)
+        is_blue(x + dx, y + dy)
     };
     // Step 3.2: clockwise from the west neighbour (background, as `start` is raster-first).
     let Some(first_dir) = (1..=8)
@@ -106,8 +118,6 @@ pub fn trace_outer_border(map: &ClassMap, start: Pixel, out: &mut Vec<Pixel>) {
     let (fx, fy) = (sx + DIRS[first_dir].0, sy + DIRS[first_dir].1);
     // Steps 3.3–3.5: (px, py) the previous border pixel, (cx, cy) the current one.
     let (mut px, mut py, mut cx, mut cy) = (fx, fy, sx, sy);
-    // A border visits each pixel at most 4 times; the bound only guards against a logic error.
-    let limit = 4 * (map.width() as usize * map.height() as usize) + 8;
     for _ in 0..limit {
         let back = dir_of(px - cx, py - cy);
         // Counter-clockwise, starting after the previous pixel; it ends at the previous pixel
@@ -378,6 +388,280 @@ pub(crate) fn fill_blob(
             }
         }
     }
+}
+
+/// A candidate's ranking: larger `|K|` first, then the smaller distance, then the first
+/// raster-first pixel (row, then column), as [`PoolFinder::find`] ranks in raster order.
+#[derive(Debug, Clone, Copy)]
+struct Ranked {
+    twice_area: i64,
+    distance: f64,
+    first: (i32, i32),
+}
+
+impl Ranked {
+    fn beats(&self, other: &Ranked) -> bool {
+        if self.twice_area != other.twice_area {
+            return self.twice_area > other.twice_area;
+        }
+        if self.distance != other.distance {
+            return self.distance < other.distance;
+        }
+        self.first < other.first
+    }
+}
+
+/// Pool selection straight from the RGB frame, without segmenting or labelling it (the hot path
+/// of [`FrameAnalyzer`](super::FrameAnalyzer)): the same pool, contour and hull as
+/// [`find_pool`] on the segmented frame, at a cost set by the blobs near the flame, not by the
+/// frame size.
+///
+/// Only blobs seen from the centroid are traced (filled, then border-followed from their
+/// raster-first pixel, reading "blue" from the frame):
+///
+/// * blobs with a pixel within `max_distance + 1` px of the centroid. A blob at distance
+///   `d ≤ max_distance` has a contour segment within `d`; segments join 8-neighbour pixel
+///   centres (length ≤ √2), so one of its ends, a blob pixel, lies within `d + √2/2`;
+/// * blobs with a pixel on row `⌊y_c⌋` or `⌊y_c⌋ + 1` at `x ≥ x_c`. A blob whose contour encloses
+///   the centroid (distance 0 however far its pixels are: a ring around a wide hole) crosses the
+///   ray to the right of the centroid an odd number of times in the crossing test of
+///   [`signed_polygon_distance`]; a crossing edge joins a contour pixel with `y ≤ y_c` to one
+///   with `y > y_c`, one row apart, so both lie on those rows, and one of them at `x ≥ x_c`.
+///
+/// Every other blob is farther than `max_distance`, so it is no candidate. A blob nested in
+/// another's hole may be traced too; it never wins, as in [`find_pool`].
+///
+/// Visited pixels carry a per-frame stamp, so nothing is cleared between frames. The stamp
+/// buffer (one `u32` per pixel) is sized by the largest frame seen; the fill stack and point
+/// buffers keep the largest capacity any frame has needed. After that,
+/// [`find`](Self::find) allocates nothing.
+///
+/// ```
+/// use oxycut::vision::{convexity::{find_pool, PoolSearch}, segment::segment, Centroid, RgbView, Thresholds};
+/// let frame = image::RgbImage::from_fn(80, 60, |x, y| {
+///     let r2 = (x as f64 - 40.0).powi(2) + (y as f64 - 30.0).powi(2);
+///     image::Rgb(if r2 < 200.0 { [255, 255, 255] } else { [0, 0, 0] })
+/// });
+/// let c = Centroid::new(41.5, 29.0);
+/// let mut search = PoolSearch::default();
+/// let shape = search.find(RgbView::from(&frame), 200, c, 60.0);
+/// let pool = find_pool(&segment(RgbView::from(&frame), &Thresholds::default()), c, 60.0);
+/// assert_eq!(shape, pool.as_ref().map(|p| p.shape));
+/// assert_eq!(search.contour(), pool.map(|p| p.contour).unwrap_or_default().as_slice());
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct PoolSearch {
+    /// `stamps[y · width + x] == generation`: visited this frame.
+    stamps: Vec<u32>,
+    generation: u32,
+    stack: Vec<(u32, u32)>,
+    current: Vec<Pixel>,
+    best: Vec<Pixel>,
+    hull: Vec<Pixel>,
+    scratch: Vec<Pixel>,
+}
+
+impl PoolSearch {
+    /// Selects the pool (paper §5 B) in `frame`, a pixel being blue when its blue byte is above
+    /// `blue_cutoff`: the same result as [`find_pool`] on the segmented frame. The pool's contour
+    /// and hull are then in [`contour`](Self::contour) and [`hull`](Self::hull) (empty without a
+    /// pool).
+    pub fn find(
+        &mut self,
+        frame: RgbView<'_>,
+        blue_cutoff: u8,
+        centroid: Centroid,
+        max_distance: f64,
+    ) -> Option<PoolShape> {
+        let (w, h) = frame.dimensions();
+        let pixels = w as usize * h as usize;
+        if self.stamps.len() < pixels {
+            self.stamps.resize(pixels, 0);
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            // Once every 2^32 frames: old stamps could alias the new generation.
+            self.stamps.fill(0);
+            self.generation = 1;
+        }
+        self.best.clear();
+        self.hull.clear();
+        let mut best: Option<Ranked> = None;
+        let (cx, cy) = (centroid.x, centroid.y);
+
+        // Seeds within `max_distance + 1` of the centroid, row by row over the disc.
+        let reach = max_distance + 1.0;
+        for y in clipped(cy - reach, cy + reach, h) {
+            let dy = f64::from(y) - cy;
+            let half = (reach * reach - dy * dy).max(0.0).sqrt();
+            for x in clipped(cx - half, cx + half, w) {
+                self.seed(
+                    frame,
+                    blue_cutoff,
+                    (x, y),
+                    centroid,
+                    max_distance,
+                    &mut best,
+                );
+            }
+        }
+        // Seeds on the rays right of the centroid, for blobs that enclose it.
+        let ray_row = cy.floor();
+        for y in [ray_row, ray_row + 1.0] {
+            if (0.0..f64::from(h)).contains(&y) {
+                for x in clipped(cx, f64::INFINITY, w) {
+                    self.seed(
+                        frame,
+                        blue_cutoff,
+                        (x, y as u32),
+                        centroid,
+                        max_distance,
+                        &mut best,
+                    );
+                }
+            }
+        }
+
+        let best = best?;
+        convex_hull_into(&self.best, &mut self.scratch, &mut self.hull);
+        let (area, hull_area) = (contour_area(&self.best), contour_area(&self.hull));
+        Some(PoolShape {
+            contour_area: area,
+            hull_area,
+            convexity: area / hull_area,
+            distance: best.distance,
+        })
+    }
+
+    /// The selected pool's outer contour `K` after [`find`](Self::find) (empty without a pool).
+    pub fn contour(&self) -> &[Pixel] {
+        &self.best
+    }
+
+    /// The convex hull of [`contour`](Self::contour) (empty without a pool).
+    pub fn hull(&self) -> &[Pixel] {
+        &self.hull
+    }
+
+    fn visited(&self, frame: RgbView<'_>, (x, y): (u32, u32)) -> bool {
+        let index = y as usize * frame.width() as usize + x as usize;
+        self.stamps.get(index) == Some(&self.generation)
+    }
+
+    /// If (`x`, `y`) is blue and its blob not seen yet: fills the blob, traces its border and
+    /// keeps it in `best` when it ranks higher.
+    fn seed(
+        &mut self,
+        frame: RgbView<'_>,
+        cutoff: u8,
+        (x, y): (u32, u32),
+        centroid: Centroid,
+        max_distance: f64,
+        best: &mut Option<Ranked>,
+    ) {
+        if !super::frame::blue_above(frame.row(y), x as usize, cutoff)
+            || self.visited(frame, (x, y))
+        {
+            return;
+        }
+        let first = self.fill(frame, cutoff, (x, y));
+        let limit = 4 * (frame.width() as usize * frame.height() as usize) + 8;
+        trace_outer_border_by(
+            |x, y| frame.blue_at(x, y, cutoff),
+            first,
+            limit,
+            &mut self.current,
+        );
+        let twice_area = twice_signed_area(&self.current).abs();
+        if best.is_some_and(|b| twice_area < b.twice_area) {
+            return;
+        }
+        let distance = polygon_distance(&self.current, centroid);
+        if distance.is_nan() || distance > max_distance {
+            return;
+        }
+        let candidate = Ranked {
+            twice_area,
+            distance,
+            first: (first.y, first.x),
+        };
+        if best.is_some_and(|b| !candidate.beats(&b)) {
+            return;
+        }
+        if twice_area == 0 {
+            // |K| = 0: a candidate only if its hull has an area (not a pixel or a line).
+            convex_hull_into(&self.current, &mut self.scratch, &mut self.hull);
+            if twice_signed_area(&self.hull) == 0 {
+                return;
+            }
+        }
+        *best = Some(candidate);
+        // A copy, not a swap: each buffer keeps the largest capacity it has needed.
+        self.best.clear();
+        self.best.extend_from_slice(&self.current);
+    }
+
+    /// Stamps the 8-connected blue blob of the blue pixel `seed` (scanline fill: whole runs of a
+    /// row at once) and returns its raster-first pixel.
+    fn fill(&mut self, frame: RgbView<'_>, cutoff: u8, seed: (u32, u32)) -> Pixel {
+        let (w, h) = frame.dimensions();
+        let width = w as usize;
+        let generation = self.generation;
+        let mut first = (seed.1, seed.0);
+        self.stack.clear();
+        self.stack.push(seed);
+        while let Some((x, y)) = self.stack.pop() {
+            let row = frame.row(y);
+            let start = y as usize * width;
+            if self.stamps.get(start + x as usize) == Some(&generation) {
+                continue; // pushed twice, filled already
+            }
+            // The run of blue pixels through (x, y); x itself is blue.
+            let (mut left, mut right) = (x as usize, x as usize);
+            while left > 0 && super::frame::blue_above(row, left - 1, cutoff) {
+                left -= 1;
+            }
+            while right + 1 < width && super::frame::blue_above(row, right + 1, cutoff) {
+                right += 1;
+            }
+            if let Some(run) = self.stamps.get_mut(start + left..=start + right) {
+                run.fill(generation);
+            }
+            first = first.min((y, left as u32));
+            // 8-connected: runs in the rows above and below touching left − 1 ..= right + 1.
+            // Runs are stamped whole, so a run's first pixel tells whether it was filled.
+            let (lo, hi) = (left.saturating_sub(1), (right + 1).min(width - 1));
+            for ny in [y.wrapping_sub(1), y + 1] {
+                if ny >= h {
+                    continue; // also y − 1 wrapped past row 0
+                }
+                let nrow = frame.row(ny);
+                let nstart = ny as usize * width;
+                let mut nx = lo;
+                while nx <= hi {
+                    if !super::frame::blue_above(nrow, nx, cutoff) {
+                        nx += 1;
+                        continue;
+                    }
+                    if self.stamps.get(nstart + nx) != Some(&generation) {
+                        self.stack.push((nx as u32, ny));
+                    }
+                    while nx <= hi && super::frame::blue_above(nrow, nx, cutoff) {
+                        nx += 1;
+                    }
+                }
+            }
+        }
+        Pixel::new(first.1 as i32, first.0 as i32)
+    }
+}
+
+/// The integers in `[lo, hi]` that index `0..len` (empty when none do; `lo`, `hi` may be ±∞).
+fn clipped(lo: f64, hi: f64, len: u32) -> std::ops::Range<u32> {
+    let len_f = f64::from(len);
+    let start = lo.ceil().clamp(0.0, len_f) as u32;
+    let end = (hi.floor() + 1.0).clamp(0.0, len_f) as u32;
+    start..end.max(start)
 }
 
 /// Finds the heat pool and its convexity (paper §5 B) in a segmented frame.

@@ -107,6 +107,16 @@ impl<'a> RgbView<'a> {
         (self.width, self.height)
     }
 
+    /// Whether the pixel at (`x`, `y`) has its blue byte above `cutoff`; `false` outside the
+    /// frame (the zero padding that border following assumes).
+    #[inline]
+    pub(crate) fn blue_at(&self, x: i64, y: i64, cutoff: u8) -> bool {
+        if x < 0 || y < 0 || x >= i64::from(self.width) || y >= i64::from(self.height) {
+            return false;
+        }
+        blue_above(self.row(y as u32), x as usize, cutoff)
+    }
+
     /// The `3 · width` bytes of row `y` (R, G, B interleaved); empty past the last row.
     pub fn row(&self, y: u32) -> &'a [u8] {
         if y >= self.height {
@@ -117,6 +127,13 @@ impl<'a> RgbView<'a> {
             .get(start..start + 3 * self.width as usize)
             .unwrap_or(&[])
     }
+}
+
+/// Whether pixel `x` of a row (as from [`RgbView::row`]) has its blue byte above `cutoff`;
+/// `false` past the row's end.
+#[inline(always)]
+pub(crate) fn blue_above(row: &[u8], x: usize, cutoff: u8) -> bool {
+    row.get(3 * x + 2).is_some_and(|&b| b > cutoff)
 }
 
 impl<'a> From<&'a RgbImage> for RgbView<'a> {

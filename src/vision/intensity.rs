@@ -3,13 +3,33 @@
 //!
 //! `I = Σ_p g(p)·w(p)` with `g(p) = exp(−(x−x_c)²/2σx² − (y−y_c)²/2σy²)` (eq. 1, 2). The Gaussian is
 //! separable, `g = gx(x)·gy(y)`, so two 1-D tables give it for every pixel; `I` is then
-//! `Σ_y gy(y) · Σ_x gx(x)·w(x, y)`, summed serially in row order (deterministic). It differs
-//! from a per-pixel `exp` only by rounding (relative ~1e-15).
+//! `Σ_y gy(y) · Σ_x gx(x)·w(x, y)`. Each row's inner sum is accumulated in [`LANES`] fixed
+//! lanes (pixel `i` of the row into lane `i mod LANES`, the lanes added in a fixed tree), so it
+//! can run several additions at once; the rows are then summed serially in row order. The order
+//! is fixed, so the result is deterministic, and it differs from a per-pixel `exp` summed in
+//! plain order only by rounding (relative ~1e-15).
+//!
+//! [`raw_intensity`] sums the whole frame (the reference); [`WindowedIntensity`] sums only the
+//! pixels within [`WINDOW_SIGMAS`] σ of the centroid, straight from the RGB frame, at a cost
+//! independent of the frame size, within the bound of [`window_error_bound`]. When the window
+//! covers the whole frame the two are bit-identical.
+
+use std::ops::Range;
 
 use super::{
-    segment::{ClassMap, PoolClass},
-    Centroid,
+    segment::{ClassMap, PoolClass, Thresholds},
+    Centroid, RgbView,
 };
+
+/// Lanes of the per-row sum (see the module docs): 8 `f64`, one cache line of partial sums.
+pub const LANES: usize = 8;
+
+/// Half-width of the intensity window of [`WindowedIntensity`], in σ: pixels with
+/// `|x − x_c| > k·σx` or `|y − y_c| > k·σy` are left out of the sum (k = 6).
+///
+/// The Gaussian mass left out is below `4e-9` of the whole; as an absolute error of `I` it is at
+/// most [`window_error_bound`] (`4.5e-6` with the paper's σ = 30 px and `w_B` = 0.16).
+pub const WINDOW_SIGMAS: f64 = 6.0;
 
 /// Colour weights `w_R < w_G < w_B` (paper §5 C, eq. 2); black weighs 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,15 +74,33 @@ impl ColorWeights {
 /// Fills `out` with the 1-D Gaussian decay `exp(−(k − center)² / 2σ²)` for `k = 0..len`
 /// (one factor of eq. 1).
 pub fn gaussian_table_into(center: f64, sigma: f64, len: u32, out: &mut Vec<f64>) {
+    gaussian_table_range_into(center, sigma, 0..len, out);
+}
+
+/// [`gaussian_table_into`] for `k` in `range` only: `out[i]` is the decay at `range.start + i`,
+/// bit-identical to the full table's entry for the same `k`.
+pub(crate) fn gaussian_table_range_into(
+    center: f64,
+    sigma: f64,
+    range: Range<u32>,
+    out: &mut Vec<f64>,
+) {
     out.clear();
     let inv = 1.0 / (2.0 * sigma * sigma);
-    out.extend((0..len).map(|k| {
+    out.extend(range.map(|k| {
         let d = f64::from(k) - center;
-        (-(d * d) * inv).exp()
+        // `d == 0` is 1 exactly; the guard keeps it so when `inv` overflows (σ < 1e-154),
+        // where `0 · ∞` would be NaN.
+        if d == 0.0 {
+            1.0
+        } else {
+            (-(d * d) * inv).exp()
+        }
     }));
 }
 
-/// `Σ_y gy[y] · Σ_x gx[x]·value(x, y)` over rows of values: the separable Gaussian-weighted sum.
+/// `Σ_y gy[y] · Σ_x gx[x]·value(x, y)` over rows of values: the separable Gaussian-weighted sum,
+/// every sum serial.
 pub(crate) fn separable_sum<'a, T: Copy + 'a>(
     rows: impl Iterator<Item = &'a [T]>,
     gx: &[f64],
@@ -75,6 +113,104 @@ pub(crate) fn separable_sum<'a, T: Copy + 'a>(
             wy * row_sum
         })
         .sum()
+}
+
+/// The lanes added in a fixed tree.
+#[inline]
+fn reduce(acc: &[f64; LANES]) -> f64 {
+    let [a, b, c, d, e, f, g, h] = *acc;
+    ((a + b) + (c + d)) + ((e + f) + (g + h))
+}
+
+/// `Σ_i gx[i] · table[classes[i]]` in [`LANES`] lanes (the reference row sum).
+fn row_sum_classes(classes: &[PoolClass], gx: &[f64], table: &[f64; 4]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let mut c = classes.chunks_exact(LANES);
+    let mut g = gx.chunks_exact(LANES);
+    for (c, g) in (&mut c).zip(&mut g) {
+        for ((a, &class), &wx) in acc.iter_mut().zip(c).zip(g) {
+            *a += wx * table[class.index() & 3];
+        }
+    }
+    for ((a, &class), &wx) in acc.iter_mut().zip(c.remainder()).zip(g.remainder()) {
+        *a += wx * table[class.index() & 3];
+    }
+    reduce(&acc)
+}
+
+/// The weight of a pixel by its "on" bits `r | g << 1 | b << 2` (paper §5 A precedence: blue,
+/// then green, then red).
+fn weights_by_bits(weights: &ColorWeights) -> [f64; 8] {
+    let (r, g, b) = (weights.red, weights.green, weights.blue);
+    [0.0, r, g, g, b, b, b, b]
+}
+
+/// The "on" bits `r | g << 1 | b << 2` of one RGB pixel (strict `>`, as [`super::segment::classify`]).
+#[inline(always)]
+fn on_bits(r: u8, g: u8, b: u8, t: &Thresholds) -> usize {
+    usize::from(r > t.red) | usize::from(g > t.green) << 1 | usize::from(b > t.blue) << 2
+}
+
+const LOW7: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+const HIGH: u64 = 0x8080_8080_8080_8080;
+const ONES: u64 = 0x0101_0101_0101_0101;
+
+/// Whether some byte of `x` is greater than `t` (exact, eight bytes at once): the low seven bits
+/// plus `127 − t mod 128` carry into bit 7 exactly when they exceed `t mod 128`, never into the
+/// next byte.
+#[inline(always)]
+fn any_byte_above(x: u64, t: u8) -> bool {
+    let m = if t >= 128 {
+        x & ((x & LOW7) + u64::from(255 - t) * ONES)
+    } else {
+        x | ((x & LOW7) + u64::from(127 - t) * ONES)
+    };
+    m & HIGH != 0
+}
+
+/// `Σ_i gx[i] · w(pixel i)` over a row of RGB8 bytes, in [`LANES`] lanes, bit-identical to
+/// [`row_sum_classes`] over the same pixels' classes.
+///
+/// A group of `LANES` pixels whose bytes are all at or below the lowest cutoff is black and adds
+/// `+0.0` to every lane, so it is skipped (exactly: the lanes are never `−0.0`). The test ORs
+/// the group's three words first, which may only send a black group through the (branch-free)
+/// general path.
+fn row_sum_rgb(row: &[u8], gx: &[f64], t: &Thresholds, by_bits: &[f64; 8]) -> f64 {
+    let lowest = t.red.min(t.green).min(t.blue);
+    let mut acc = [0.0; LANES];
+    let mut px = row.chunks_exact(3 * LANES);
+    let mut g = gx.chunks_exact(LANES);
+    for (p, g) in (&mut px).zip(&mut g) {
+        let mut any = 0u64;
+        for word in p.chunks_exact(8) {
+            let mut bytes = [0u8; 8];
+            bytes.copy_from_slice(word);
+            any |= u64::from_le_bytes(bytes);
+        }
+        if !any_byte_above(any, lowest) {
+            continue;
+        }
+        for ((a, rgb), &wx) in acc.iter_mut().zip(p.chunks_exact(3)).zip(g) {
+            if let [r, gr, b] = *rgb {
+                *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
+            }
+        }
+    }
+    for ((a, rgb), &wx) in acc
+        .iter_mut()
+        .zip(px.remainder().chunks_exact(3))
+        .zip(g.remainder())
+    {
+        if let [r, gr, b] = *rgb {
+            *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
+        }
+    }
+    reduce(&acc)
+}
+
+/// `Σ_y gy[y] · row_sums[y]`, serially in row order.
+fn combine_rows(row_sums: impl Iterator<Item = f64>, gy: &[f64]) -> f64 {
+    row_sums.zip(gy).map(|(s, &wy)| wy * s).sum()
 }
 
 /// The unscaled intensity `I = Σ_p g(p)·w(p)` over the whole segmented frame (paper §5 C, step 3).
@@ -109,10 +245,107 @@ pub(crate) fn raw_intensity_with_tables(
     weights: &ColorWeights,
 ) -> f64 {
     let table = weights.table();
-    let rows = (0..map.height()).map(|y| map.row(y));
-    separable_sum(rows, gx, gy, |c: PoolClass| {
-        table.get(c.index()).copied().unwrap_or(0.0)
-    })
+    let rows = (0..map.height()).map(|y| row_sum_classes(map.row(y), gx, &table));
+    combine_rows(rows, gy)
+}
+
+/// The pixels `k` with `|k − center| ≤ k·σ` (and a pixel more on each side), clipped to
+/// `0..len`: `floor(center − kσ) ..= ceil(center + kσ)`.
+pub fn window_range(center: f64, sigma: f64, len: u32) -> Range<u32> {
+    let reach = WINDOW_SIGMAS * sigma;
+    let len_f = f64::from(len);
+    // Finite centre and σ: both ends are finite or ±∞, never NaN; clamped before the cast.
+    let start = (center - reach).floor().clamp(0.0, len_f) as u32;
+    let end = ((center + reach).ceil() + 1.0).clamp(0.0, len_f) as u32;
+    start..end.max(start)
+}
+
+/// An upper bound on `|I_window − I|`, the absolute error of [`WindowedIntensity`] against the
+/// full-frame [`raw_intensity`] (rounding aside), for any frame and centroid.
+///
+/// A left-out pixel has `|x − x_c| > kσx` or `|y − y_c| > kσy` (k = [`WINDOW_SIGMAS`]), and
+/// weighs at most `w_max` (`weights.blue`). Per axis the left-out decay sums to at most
+/// `T = 2·e^(−k²/2)·(1 + σ/k)` (each tail: its largest term plus the Gaussian tail integral,
+/// `∫_{kσ}^∞ e^(−u²/2σ²) du ≤ (σ/k)·e^(−k²/2)`), and the whole axis to at most
+/// `G = 1 + σ·√(2π)`; so the error is at most `w_max · (Tx·Gy + Gx·Ty)`. With the paper's σ = 30
+/// px and `w_max` = 0.16 that is `4.5e-6`.
+///
+/// ```
+/// use oxycut::vision::intensity::window_error_bound;
+/// assert!(window_error_bound(30.0, 30.0, 0.16) < 1e-5);
+/// ```
+pub fn window_error_bound(sigma_x: f64, sigma_y: f64, w_max: f64) -> f64 {
+    let k = WINDOW_SIGMAS;
+    let tail = |s: f64| 2.0 * (-k * k / 2.0).exp() * (1.0 + s / k);
+    let whole = |s: f64| 1.0 + s * (2.0 * std::f64::consts::PI).sqrt();
+    w_max * (tail(sigma_x) * whole(sigma_y) + whole(sigma_x) * tail(sigma_y))
+}
+
+/// The raw intensity over the window of [`WINDOW_SIGMAS`] σ around the centroid, read straight
+/// from the RGB frame, with reusable Gaussian tables (the hot path of
+/// [`FrameAnalyzer`](super::FrameAnalyzer)).
+///
+/// Each window row is classified and weighted in one pass ([`LANES`] lanes, a table lookup by
+/// the pixel's "on" bits, no branch per pixel; groups of black pixels are skipped). The cost
+/// depends on σ, not on the frame size: `(2kσx + 3) × (2kσy + 3)` pixels at most. The result is
+/// within [`window_error_bound`] of [`raw_intensity`] of the segmented frame, and bit-identical
+/// to it when the window covers the frame.
+///
+/// The tables are rebuilt only when the frame size, centroid or σ change; after that
+/// [`raw_intensity`](Self::raw_intensity) allocates nothing.
+///
+/// ```
+/// use oxycut::vision::{intensity::{raw_intensity, WindowedIntensity, ColorWeights}, segment::segment, Centroid, RgbView, Thresholds};
+/// let frame = image::RgbImage::from_fn(64, 48, |x, _| image::Rgb([255, 255, (4 * x) as u8]));
+/// let (c, w, t) = (Centroid::new(20.0, 30.0), ColorWeights::default(), Thresholds::default());
+/// let mut windowed = WindowedIntensity::default();
+/// let i = windowed.raw_intensity(RgbView::from(&frame), &t, c, 30.0, 30.0, &w);
+/// let map = segment(RgbView::from(&frame), &t);
+/// assert_eq!(i, raw_intensity(&map, c, 30.0, 30.0, &w)); // the window covers this frame
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct WindowedIntensity {
+    gx: Vec<f64>,
+    gy: Vec<f64>,
+    columns: Range<u32>,
+    rows: Range<u32>,
+    /// Frame size, centroid and σ (as bits) the tables were built for.
+    built_for: Option<((u32, u32), [u64; 4])>,
+}
+
+impl WindowedIntensity {
+    /// `I` (paper §5 C, step 3) over the window around `centroid`, classifying with `thresholds`.
+    pub fn raw_intensity(
+        &mut self,
+        frame: RgbView<'_>,
+        thresholds: &Thresholds,
+        centroid: Centroid,
+        sigma_x: f64,
+        sigma_y: f64,
+        weights: &ColorWeights,
+    ) -> f64 {
+        let size = frame.dimensions();
+        let key = [
+            centroid.x.to_bits(),
+            centroid.y.to_bits(),
+            sigma_x.to_bits(),
+            sigma_y.to_bits(),
+        ];
+        if self.built_for != Some((size, key)) {
+            self.columns = window_range(centroid.x, sigma_x, size.0);
+            self.rows = window_range(centroid.y, sigma_y, size.1);
+            gaussian_table_range_into(centroid.x, sigma_x, self.columns.clone(), &mut self.gx);
+            gaussian_table_range_into(centroid.y, sigma_y, self.rows.clone(), &mut self.gy);
+            self.built_for = Some((size, key));
+        }
+        let by_bits = weights_by_bits(weights);
+        let bytes = 3 * self.columns.start as usize..3 * self.columns.end as usize;
+        let rows = self.rows.clone().map(|y| {
+            let row = frame.row(y).get(bytes.clone()).unwrap_or(&[]);
+            row_sum_rgb(row, &self.gx, thresholds, &by_bits)
+        });
+        combine_rows(rows, &self.gy)
+    }
 }
 
 /// `Ĩ = I / I_cal` (paper §5 C, step 4): intensity relative to the calibration baseline,

@@ -17,8 +17,6 @@ pub use frame::{FrameError, RgbView};
 pub use intensity::ColorWeights;
 pub use segment::{ClassMap, PoolClass, Thresholds};
 
-use convexity::PoolFinder;
-
 /// The torch flame's centroid in the image, px (x = column, y = row; pixel centres at integers).
 /// It may lie off the frame; it must be finite.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -195,25 +193,39 @@ impl PoolFeatures {
     }
 }
 
-/// The reusable per-frame vision pipeline (paper §5): segment, select the pool, measure
-/// convexity and intensity, combine into the combustion state.
+/// The reusable per-frame vision pipeline (paper §5): select the pool, measure convexity and
+/// intensity, combine into the combustion state.
 ///
-/// It owns its scratch buffers and [`analyze_into`](Self::analyze_into) allocates nothing once
-/// they are warm: the first frame of a size sizes the per-pixel buffers and the Gaussian tables;
-/// the point and fill buffers keep the largest capacity any frame has needed, so only a pool
-/// outline longer than any before grows one, once (`tests/no_alloc.rs` counts allocations).
-/// Results equal the free functions' exactly. `FrameAnalyzer` is `Send` and `Sync`; it needs
-/// `&mut self` per frame, so use one per thread.
+/// It reads the RGB frame directly and never segments the whole of it: the pool is found with
+/// [`PoolSearch`](convexity::PoolSearch) (only blobs near the flame centroid, or enclosing it,
+/// are traced) and the intensity with [`WindowedIntensity`](intensity::WindowedIntensity) (only
+/// pixels within [`WINDOW_SIGMAS`](intensity::WINDOW_SIGMAS) σ of the centroid), so the cost per
+/// frame depends on σ and the pool, not on the frame size.
+///
+/// # Results
+/// [`analyze_into`](Self::analyze_into) equals [`analyze_frame`] (the full-frame free
+/// functions) exactly in everything but the intensity: the same pool, shape, contour and hull.
+/// `raw_intensity` is within [`window_error_bound`](intensity::window_error_bound) of the
+/// full-frame sum (`4.5e-6` absolute with the paper's σ = 30 px, about `4e-9` of the Gaussian
+/// mass), and bit-identical to it when the window covers the frame; `relative_intensity`,
+/// `intensity` and `state` follow from it.
+///
+/// # Allocation
+/// After warm-up, [`analyze_into`](Self::analyze_into) allocates nothing
+/// (`tests/no_alloc.rs` counts): the first frame of a size sizes the per-pixel visit stamps (one
+/// `u32` per pixel, kept for the largest frame seen) and the Gaussian tables (rebuilt only when
+/// the frame size changes); the fill stack and the point buffers (here and in `out`) keep the
+/// largest capacity any frame has needed, so only a frame needing more than every frame before
+/// (a longer pool outline, a larger blob to fill) grows one, once.
+///
+/// # Thread safety
+/// `FrameAnalyzer` is `Send` and `Sync`; it needs `&mut self` per frame, so use one per thread.
 #[derive(Debug, Clone)]
 pub struct FrameAnalyzer {
     params: VisionParams,
     calibration: Calibration,
-    map: ClassMap,
-    finder: PoolFinder,
-    gx: Vec<f64>,
-    gy: Vec<f64>,
-    /// Frame size the Gaussian tables were built for.
-    tables_for: Option<(u32, u32)>,
+    search: convexity::PoolSearch,
+    intensity: intensity::WindowedIntensity,
 }
 
 impl FrameAnalyzer {
@@ -227,11 +239,8 @@ impl FrameAnalyzer {
         Ok(Self {
             params,
             calibration,
-            map: ClassMap::default(),
-            finder: PoolFinder::default(),
-            gx: Vec::new(),
-            gy: Vec::new(),
-            tables_for: None,
+            search: convexity::PoolSearch::default(),
+            intensity: intensity::WindowedIntensity::default(),
         })
     }
 
@@ -245,34 +254,30 @@ impl FrameAnalyzer {
         &self.calibration
     }
 
-    /// The segmented last frame (paper §5 A), e.g. for overlays.
-    pub fn class_map(&self) -> &ClassMap {
-        &self.map
-    }
-
     /// Analyses one frame into `out`, reusing `out`'s point buffers (paper §5 A–D).
     pub fn analyze_into<'a>(&mut self, frame: impl Into<RgbView<'a>>, out: &mut PoolFeatures) {
         let frame = frame.into();
         let p = &self.params;
         let centroid = self.calibration.centroid;
-        segment::segment_into(frame, &p.thresholds, &mut self.map);
 
-        out.shape = self.finder.find(&self.map, centroid, p.max_distance);
+        out.shape = self
+            .search
+            .find(frame, p.thresholds.blue, centroid, p.max_distance);
         out.contour.clear();
         out.hull.clear();
         if out.shape.is_some() {
-            out.contour.extend_from_slice(&self.finder.best);
-            out.hull.extend_from_slice(&self.finder.hull);
+            out.contour.extend_from_slice(self.search.contour());
+            out.hull.extend_from_slice(self.search.hull());
         }
 
-        let size = frame.dimensions();
-        if self.tables_for != Some(size) {
-            intensity::gaussian_table_into(centroid.x, p.sigma_x, size.0, &mut self.gx);
-            intensity::gaussian_table_into(centroid.y, p.sigma_y, size.1, &mut self.gy);
-            self.tables_for = Some(size);
-        }
-        out.raw_intensity =
-            intensity::raw_intensity_with_tables(&self.map, &self.gx, &self.gy, &p.weights);
+        out.raw_intensity = self.intensity.raw_intensity(
+            frame,
+            &p.thresholds,
+            centroid,
+            p.sigma_x,
+            p.sigma_y,
+            &p.weights,
+        );
         out.relative_intensity =
             intensity::relative_intensity(out.raw_intensity, self.calibration.baseline);
         out.intensity = intensity::normalized_intensity(out.relative_intensity, p.saturation);
