@@ -1,6 +1,7 @@
 //! Criterion benches of the vision feedback (paper §5), stage by stage, at three camera sizes on
-//! synthetic pools (`oxycut::synthetic`): the reusable [`FrameAnalyzer`] against the full-frame
-//! free functions it must agree with, and a "read every byte once" pass as the memory-bandwidth
+//! synthetic pools (`oxycut::synthetic`): the reusable [`FrameAnalyzer`] and its stages
+//! ([`PoolSearch`], [`WindowedIntensity`]) against the full-frame free functions they must agree
+//! with, and a "read every byte once" pass as the memory-bandwidth
 //! reference.
 //!
 //! ```text
@@ -18,7 +19,10 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use image::RgbImage;
 use oxycut::synthetic::{Spark, SyntheticPool};
 use oxycut::vision::{
-    analyze_frame, convexity::find_pool, intensity::raw_intensity, segment::segment_into,
+    analyze_frame,
+    convexity::{find_pool, PoolSearch},
+    intensity::{raw_intensity, WindowedIntensity},
+    segment::segment_into,
     Calibration, Centroid, ClassMap, FrameAnalyzer, PoolFeatures, RgbView, VisionParams,
 };
 
@@ -106,6 +110,17 @@ fn pool_selection(c: &mut Criterion) {
             g.bench_function(id(&format!("find_pool/{name}"), size), |b| {
                 b.iter(|| find_pool(black_box(&map), cal.centroid, params.max_distance))
             });
+            let mut search = PoolSearch::default();
+            g.bench_function(id(&format!("search/{name}"), size), |b| {
+                b.iter(|| {
+                    search.find(
+                        black_box(RgbView::from(&img)),
+                        params.thresholds.blue,
+                        cal.centroid,
+                        params.max_distance,
+                    )
+                })
+            });
         }
     }
     g.finish();
@@ -122,6 +137,19 @@ fn intensity(c: &mut Criterion) {
             b.iter(|| {
                 raw_intensity(
                     black_box(&map),
+                    cal.centroid,
+                    p.sigma_x,
+                    p.sigma_y,
+                    &p.weights,
+                )
+            })
+        });
+        let mut windowed = WindowedIntensity::default();
+        g.bench_function(id("windowed/r40", size), |b| {
+            b.iter(|| {
+                windowed.raw_intensity(
+                    black_box(RgbView::from(&img)),
+                    &p.thresholds,
                     cal.centroid,
                     p.sigma_x,
                     p.sigma_y,

@@ -494,31 +494,31 @@ impl PoolSearch {
         for y in clipped(cy - reach, cy + reach, h) {
             let dy = f64::from(y) - cy;
             let half = (reach * reach - dy * dy).max(0.0).sqrt();
-            for x in clipped(cx - half, cx + half, w) {
-                self.seed(
-                    frame,
-                    blue_cutoff,
-                    (x, y),
-                    centroid,
-                    max_distance,
-                    &mut best,
-                );
-            }
+            let columns = clipped(cx - half, cx + half, w);
+            self.seed_run(
+                frame,
+                blue_cutoff,
+                y,
+                columns,
+                centroid,
+                max_distance,
+                &mut best,
+            );
         }
         // Seeds on the rays right of the centroid, for blobs that enclose it.
         let ray_row = cy.floor();
         for y in [ray_row, ray_row + 1.0] {
             if (0.0..f64::from(h)).contains(&y) {
-                for x in clipped(cx, f64::INFINITY, w) {
-                    self.seed(
-                        frame,
-                        blue_cutoff,
-                        (x, y as u32),
-                        centroid,
-                        max_distance,
-                        &mut best,
-                    );
-                }
+                let columns = clipped(cx, f64::INFINITY, w);
+                self.seed_run(
+                    frame,
+                    blue_cutoff,
+                    y as u32,
+                    columns,
+                    centroid,
+                    max_distance,
+                    &mut best,
+                );
             }
         }
 
@@ -543,13 +543,35 @@ impl PoolSearch {
         &self.hull
     }
 
-    fn visited(&self, frame: RgbView<'_>, (x, y): (u32, u32)) -> bool {
-        let index = y as usize * frame.width() as usize + x as usize;
-        self.stamps.get(index) == Some(&self.generation)
+    /// Seeds every blue pixel of row `y` in `columns` (see [`seed`](Self::seed)).
+    #[allow(clippy::too_many_arguments)]
+    fn seed_run(
+        &mut self,
+        frame: RgbView<'_>,
+        cutoff: u8,
+        y: u32,
+        columns: std::ops::Range<u32>,
+        centroid: Centroid,
+        max_distance: f64,
+        best: &mut Option<Ranked>,
+    ) {
+        let row = frame.row(y);
+        let start = y as usize * frame.width() as usize;
+        let bytes = 3 * columns.start as usize..3 * columns.end as usize;
+        let Some(pixels) = row.get(bytes) else {
+            return;
+        };
+        for (x, px) in columns.zip(pixels.chunks_exact(3)) {
+            if px.get(2).is_some_and(|&b| b > cutoff)
+                && self.stamps.get(start + x as usize) != Some(&self.generation)
+            {
+                self.seed(frame, cutoff, (x, y), centroid, max_distance, best);
+            }
+        }
     }
 
-    /// If (`x`, `y`) is blue and its blob not seen yet: fills the blob, traces its border and
-    /// keeps it in `best` when it ranks higher.
+    /// Fills the blob of the blue, unvisited pixel (`x`, `y`), traces its border and keeps it in
+    /// `best` when it ranks higher.
     fn seed(
         &mut self,
         frame: RgbView<'_>,
@@ -559,11 +581,6 @@ impl PoolSearch {
         max_distance: f64,
         best: &mut Option<Ranked>,
     ) {
-        if !super::frame::blue_above(frame.row(y), x as usize, cutoff)
-            || self.visited(frame, (x, y))
-        {
-            return;
-        }
         let first = self.fill(frame, cutoff, (x, y));
         let limit = 4 * (frame.width() as usize * frame.height() as usize) + 8;
         trace_outer_border_by(

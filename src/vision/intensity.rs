@@ -208,10 +208,69 @@ fn row_sum_rgb(row: &[u8], gx: &[f64], t: &Thresholds, by_bits: &[f64; 8]) -> f6
     reduce(&acc)
 }
 
+/// [`row_sum_rgb`] of `N` rows at once, group by group (the same lanes and order for each row,
+/// so the sums are bit-identical), so that the memory reads of the `N` rows are in flight
+/// together: rows of a large frame lie in different pages, where the hardware prefetcher starts
+/// over on every row.
+fn row_sums_rgb_n<const N: usize>(
+    rows: [&[u8]; N],
+    gx: &[f64],
+    t: &Thresholds,
+    by_bits: &[f64; 8],
+) -> [f64; N] {
+    let lowest = t.red.min(t.green).min(t.blue);
+    let mut acc = [[0.0; LANES]; N];
+    let n = gx.len() / LANES;
+    let full = 3 * LANES * n;
+    if rows.iter().any(|r| r.len() < full) {
+        return rows.map(|r| row_sum_rgb(r, gx, t, by_bits));
+    }
+    for (i, g) in gx.chunks_exact(LANES).enumerate() {
+        let at = 3 * LANES * i..3 * LANES * (i + 1);
+        for (acc, row) in acc.iter_mut().zip(rows) {
+            let Some(p) = row.get(at.clone()) else {
+                continue;
+            };
+            let mut any = 0u64;
+            for word in p.chunks_exact(8) {
+                let mut bytes = [0u8; 8];
+                bytes.copy_from_slice(word);
+                any |= u64::from_le_bytes(bytes);
+            }
+            if !any_byte_above(any, lowest) {
+                continue;
+            }
+            for ((a, rgb), &wx) in acc.iter_mut().zip(p.chunks_exact(3)).zip(g) {
+                if let [r, gr, b] = *rgb {
+                    *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
+                }
+            }
+        }
+    }
+    let rest = gx.get(LANES * n..).unwrap_or(&[]);
+    let mut out = [0.0; N];
+    for ((o, acc), row) in out.iter_mut().zip(&mut acc).zip(rows) {
+        for ((a, rgb), &wx) in acc
+            .iter_mut()
+            .zip(row.get(full..).unwrap_or(&[]).chunks_exact(3))
+            .zip(rest)
+        {
+            if let [r, gr, b] = *rgb {
+                *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
+            }
+        }
+        *o = reduce(acc);
+    }
+    out
+}
+
 /// `Σ_y gy[y] · row_sums[y]`, serially in row order.
 fn combine_rows(row_sums: impl Iterator<Item = f64>, gy: &[f64]) -> f64 {
-    row_sums.zip(gy).map(|(s, &wy)| wy * s).sum()
+    row_sums.zip(gy).fold(0.0, |total, (s, &wy)| total + wy * s)
 }
+
+/// Window rows summed together by [`WindowedIntensity`], so that their memory reads overlap.
+const ROWS_AT_ONCE: usize = 4;
 
 /// The unscaled intensity `I = Σ_p g(p)·w(p)` over the whole segmented frame (paper §5 C, step 3).
 ///
@@ -286,7 +345,8 @@ pub fn window_error_bound(sigma_x: f64, sigma_y: f64, w_max: f64) -> f64 {
 /// [`FrameAnalyzer`](super::FrameAnalyzer)).
 ///
 /// Each window row is classified and weighted in one pass ([`LANES`] lanes, a table lookup by
-/// the pixel's "on" bits, no branch per pixel; groups of black pixels are skipped). The cost
+/// the pixel's "on" bits, no branch per pixel; groups of black pixels are skipped), four rows
+/// interleaved so that their memory reads overlap. The cost
 /// depends on σ, not on the frame size: `(2kσx + 3) × (2kσy + 3)` pixels at most. The result is
 /// within [`window_error_bound`] of [`raw_intensity`] of the segmented frame, and bit-identical
 /// to it when the window covers the frame.
@@ -340,11 +400,21 @@ impl WindowedIntensity {
         }
         let by_bits = weights_by_bits(weights);
         let bytes = 3 * self.columns.start as usize..3 * self.columns.end as usize;
-        let rows = self.rows.clone().map(|y| {
-            let row = frame.row(y).get(bytes.clone()).unwrap_or(&[]);
-            row_sum_rgb(row, &self.gx, thresholds, &by_bits)
+        let row = |y: u32| frame.row(y).get(bytes.clone()).unwrap_or(&[]);
+        let end = self.rows.end;
+        let (gx, by_bits) = (&self.gx, &by_bits);
+        let sums = self.rows.clone().step_by(ROWS_AT_ONCE).flat_map(|y| {
+            if y + (ROWS_AT_ONCE as u32) <= end {
+                let rows = std::array::from_fn(|k| row(y + k as u32));
+                row_sums_rgb_n::<ROWS_AT_ONCE>(rows, gx, thresholds, by_bits).map(Some)
+            } else {
+                std::array::from_fn(|k| {
+                    let yk = y + k as u32;
+                    (yk < end).then(|| row_sum_rgb(row(yk), gx, thresholds, by_bits))
+                })
+            }
         });
-        combine_rows(rows, &self.gy)
+        combine_rows(sums.flatten(), &self.gy)
     }
 }
 
