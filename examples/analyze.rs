@@ -6,7 +6,8 @@
 //!
 //! Standard output: `frame,pool,contour_area,hull_area,convexity,raw_intensity,intensity,state`,
 //! one row per readable frame (fields that do not apply are empty; floats at full precision).
-//! An unreadable frame is reported on stderr and skipped; the exit code is then 1.
+//! An unreadable frame is reported on stderr and skipped; the exit code is then 1. Frames are
+//! decoded and analysed in parallel (rayon), in batches of 64, and written in input order.
 //! `--bench N` times the per-frame pipeline over the decoded frames and prints
 //! `bench: <median> ns/frame (<frames> frames, <N> rounds)` to stderr.
 
@@ -15,11 +16,13 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use clap::Parser;
 use image::{Rgb, RgbImage};
 use oxycut::vision::{
-    segment::segment, Calibration, CalibrationParams, Calibrator, Centroid, ColorWeights,
-    FrameAnalyzer, PoolFeatures, RgbView, Thresholds, VisionParams,
+    analyze_batch, segment::segment, Calibration, CalibrationParams, Calibrator, Centroid,
+    ColorWeights, FrameAnalyzer, PoolFeatures, RgbView, Thresholds, VisionParams,
 };
 
 /// The paper's vision feedback (Akl et al. §5) on recorded frames: pool convexity, intensity and
@@ -121,6 +124,10 @@ impl Args {
     }
 }
 
+/// Frames decoded and analysed together: enough to keep every core busy, few enough that hours
+/// of footage never sit in memory at once.
+const BATCH: usize = 64;
+
 /// Decodes any image the `image` crate reads into RGB8.
 fn load(path: &Path) -> Result<RgbImage, String> {
     image::open(path)
@@ -197,10 +204,10 @@ fn csv_row(path: &Path, f: &PoolFeatures, with_baseline: bool) -> String {
 }
 
 /// The segmented frame with the pool contour, its hull and the centroid drawn on it.
-fn overlay(analyzer: &FrameAnalyzer, frame: &RgbImage, f: &PoolFeatures) -> RgbImage {
+fn overlay(params: &VisionParams, c: Centroid, frame: &RgbImage, f: &PoolFeatures) -> RgbImage {
     use imageproc::drawing::{draw_cross_mut, draw_line_segment_mut};
     // The analyzer never segments the whole frame; the overlay (not timed) does.
-    let mut img = segment(RgbView::from(frame), &analyzer.params().thresholds).to_image();
+    let mut img = segment(RgbView::from(frame), &params.thresholds).to_image();
     for p in &f.contour {
         if p.x >= 0 && p.y >= 0 && (p.x as u32) < img.width() && (p.y as u32) < img.height() {
             img.put_pixel(p.x as u32, p.y as u32, Rgb([255, 255, 255]));
@@ -211,7 +218,6 @@ fn overlay(analyzer: &FrameAnalyzer, frame: &RgbImage, f: &PoolFeatures) -> RgbI
         let (a, b) = ((a.x as f32, a.y as f32), (b.x as f32, b.y as f32));
         draw_line_segment_mut(&mut img, a, b, magenta);
     }
-    let c = analyzer.calibration().centroid;
     draw_cross_mut(
         &mut img,
         Rgb([255, 255, 0]),
@@ -270,28 +276,36 @@ fn run(args: &Args) -> Result<bool, String> {
 
     let mut all_ok = true;
     let mut kept = Vec::new(); // decoded frames, kept only for --bench
-    let mut features = PoolFeatures::default();
-    for path in &args.frames {
-        let frame = match load(path) {
-            Ok(frame) => frame,
-            Err(e) => {
-                eprintln!("error: {e}");
-                all_ok = false;
-                continue;
+                               // Bounded batches: decoded in parallel, analysed in parallel, written in input order.
+    for paths in args.frames.chunks(BATCH) {
+        let decoded: Vec<Result<RgbImage, String>> = paths.par_iter().map(|p| load(p)).collect();
+        let views: Vec<RgbView> = decoded.iter().flatten().map(RgbView::from).collect();
+        let features = analyze_batch(&views, &params, &cal).map_err(|e| e.to_string())?;
+        let mut features = features.iter();
+        for (path, frame) in paths.iter().zip(decoded) {
+            let frame = match frame {
+                Ok(frame) => frame,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    all_ok = false;
+                    continue;
+                }
+            };
+            let Some(f) = features.next() else {
+                return Err("internal error: fewer results than frames".into());
+            };
+            writeln!(out, "{}", csv_row(path, f, with_baseline)).map_err(io)?;
+            if let Some(dir) = &args.overlay {
+                let name = path.file_stem().unwrap_or(path.as_os_str());
+                let target = dir.join(name).with_extension("png");
+                if let Err(e) = overlay(&params, cal.centroid, &frame, f).save(&target) {
+                    eprintln!("error: {}: {e}", target.display());
+                    all_ok = false;
+                }
             }
-        };
-        analyzer.analyze_into(&frame, &mut features);
-        writeln!(out, "{}", csv_row(path, &features, with_baseline)).map_err(io)?;
-        if let Some(dir) = &args.overlay {
-            let name = path.file_stem().unwrap_or(path.as_os_str());
-            let target = dir.join(name).with_extension("png");
-            if let Err(e) = overlay(&analyzer, &frame, &features).save(&target) {
-                eprintln!("error: {}: {e}", target.display());
-                all_ok = false;
+            if args.bench.is_some() {
+                kept.push(frame);
             }
-        }
-        if args.bench.is_some() {
-            kept.push(frame);
         }
     }
     out.flush().map_err(io)?;

@@ -219,7 +219,8 @@ impl PoolFeatures {
 /// (a longer pool outline, a larger blob to fill) grows one, once.
 ///
 /// # Thread safety
-/// `FrameAnalyzer` is `Send` and `Sync`; it needs `&mut self` per frame, so use one per thread.
+/// `FrameAnalyzer` is `Send` and `Sync`; it needs `&mut self` per frame, so use one per thread
+/// (as [`analyze_batch`] does).
 #[derive(Debug, Clone)]
 pub struct FrameAnalyzer {
     params: VisionParams,
@@ -290,6 +291,53 @@ impl FrameAnalyzer {
         self.analyze_into(frame, &mut out);
         out
     }
+}
+
+/// Analyses many frames in parallel (rayon): the frames are split into one contiguous chunk per
+/// thread, each chunk runs through its own [`FrameAnalyzer`], and the results come back in input
+/// order, identical to analysing the frames one after the other (a frame's result does not
+/// depend on the frames before it).
+///
+/// For recorded footage, not the control loop: each call warms up one analyzer per chunk, and
+/// the whole batch is in memory, so feed it bounded batches (e.g. 64 frames).
+///
+/// ```
+/// use oxycut::vision::{analyze_batch, Calibration, Centroid, FrameAnalyzer, RgbView, VisionParams};
+/// use oxycut::synthetic::SyntheticPool;
+/// let frames: Vec<_> = (0..6).map(|k| SyntheticPool { radius: 10.0 + 5.0 * k as f64, ..SyntheticPool::default() }.render(640, 480)).collect();
+/// let views: Vec<RgbView> = frames.iter().map(RgbView::from).collect();
+/// let cal = Calibration { centroid: Centroid::new(320.0, 240.0), baseline: 20.0 };
+/// let batch = analyze_batch(&views, &VisionParams::default(), &cal)?;
+/// let mut analyzer = FrameAnalyzer::new(VisionParams::default(), cal)?;
+/// assert!(batch.iter().zip(&frames).all(|(b, f)| *b == analyzer.analyze(f)));
+/// # Ok::<(), oxycut::vision::VisionError>(())
+/// ```
+///
+/// # Errors
+/// [`VisionError::InvalidParameter`] for any parameter outside its documented range.
+pub fn analyze_batch(
+    frames: &[RgbView<'_>],
+    params: &VisionParams,
+    calibration: &Calibration,
+) -> Result<Vec<PoolFeatures>, VisionError> {
+    use rayon::prelude::*;
+    params.validate()?;
+    calibration.validate()?;
+    let mut out = vec![PoolFeatures::default(); frames.len()];
+    let chunk = frames
+        .len()
+        .div_ceil(rayon::current_num_threads().max(1))
+        .max(1);
+    out.par_chunks_mut(chunk)
+        .zip(frames.par_chunks(chunk))
+        .try_for_each(|(outs, frames)| {
+            let mut analyzer = FrameAnalyzer::new(*params, *calibration)?;
+            for (o, &frame) in outs.iter_mut().zip(frames) {
+                analyzer.analyze_into(frame, o);
+            }
+            Ok::<(), VisionError>(())
+        })?;
+    Ok(out)
 }
 
 /// The whole per-frame vision feedback (paper §5) in one call, composed of the free functions of
@@ -467,6 +515,38 @@ mod tests {
         let f = analyze_frame(&white, &p, &cal())?;
         assert_eq!(f.shape.map(|s| s.contour_area), Some(361.0));
         assert_eq!(f.convexity(), Some(1.0));
+        Ok(())
+    }
+
+    #[test]
+    fn batch_equals_the_sequential_run_in_input_order() -> Result<(), VisionError> {
+        use crate::synthetic::SyntheticPool;
+        let p = VisionParams::default();
+        let cal = Calibration {
+            centroid: Centroid::new(100.0, 80.0),
+            baseline: 3.0,
+        };
+        // Mixed sizes and pools, more frames than threads, an empty frame among them.
+        let frames: Vec<image::RgbImage> = (0..23u32)
+            .map(|k| {
+                let size = [(200, 160), (320, 240), (0, 0), (150, 120)][k as usize % 4];
+                SyntheticPool {
+                    center: (95.0 + f64::from(k % 5), 78.0),
+                    radius: 5.0 + 3.0 * f64::from(k),
+                    seed: u64::from(k),
+                    ..SyntheticPool::default()
+                }
+                .render(size.0, size.1)
+            })
+            .collect();
+        let views: Vec<RgbView> = frames.iter().map(RgbView::from).collect();
+        let mut analyzer = FrameAnalyzer::new(p, cal)?;
+        let sequential: Vec<PoolFeatures> = frames.iter().map(|f| analyzer.analyze(f)).collect();
+        assert_eq!(analyze_batch(&views, &p, &cal)?, sequential);
+        assert!(sequential.iter().any(PoolFeatures::pool_found));
+        assert_eq!(analyze_batch(&[], &p, &cal)?, Vec::new());
+        let bad = VisionParams { lambda: 2.0, ..p };
+        assert!(analyze_batch(&views, &bad, &cal).is_err());
         Ok(())
     }
 
