@@ -168,47 +168,82 @@ fn any_byte_above(x: u64, t: u8) -> bool {
     m & HIGH != 0
 }
 
-/// `Σ_i gx[i] · w(pixel i)` over a row of RGB8 bytes, in [`LANES`] lanes, bit-identical to
-/// [`row_sum_classes`] over the same pixels' classes.
-///
-/// A group of `LANES` pixels whose bytes are all at or below the lowest cutoff is black and adds
-/// `+0.0` to every lane, so it is skipped (exactly: the lanes are never `−0.0`). The test ORs
-/// the group's three words first, which may only send a black group through the (branch-free)
-/// general path.
-fn row_sum_rgb(row: &[u8], gx: &[f64], t: &Thresholds, by_bits: &[f64; 8]) -> f64 {
-    let lowest = t.red.min(t.green).min(t.blue);
-    let mut acc = [0.0; LANES];
-    let mut px = row.chunks_exact(3 * LANES);
-    let mut g = gx.chunks_exact(LANES);
-    for (p, g) in (&mut px).zip(&mut g) {
-        let mut any = 0u64;
-        for word in p.chunks_exact(8) {
-            let mut bytes = [0u8; 8];
-            bytes.copy_from_slice(word);
-            any |= u64::from_le_bytes(bytes);
-        }
-        if !any_byte_above(any, lowest) {
-            continue;
-        }
-        for ((a, rgb), &wx) in acc.iter_mut().zip(p.chunks_exact(3)).zip(g) {
-            if let [r, gr, b] = *rgb {
-                *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
-            }
-        }
-    }
-    for ((a, rgb), &wx) in acc
-        .iter_mut()
-        .zip(px.remainder().chunks_exact(3))
-        .zip(g.remainder())
-    {
+/// The bitwise OR of the 8-byte words of `bytes` (bytes past the last whole word are ignored).
+#[inline(always)]
+fn or_words(bytes: &[u8]) -> u64 {
+    bytes.chunks_exact(8).fold(0, |any, word| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(word);
+        any | u64::from_le_bytes(b)
+    })
+}
+
+/// Adds `gx[i] · w(pixel i)` to lane `i` for the (at most [`LANES`]) pixels of `p`, with no
+/// branch per pixel.
+#[inline(always)]
+fn add_pixels(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    for ((a, rgb), &wx) in acc.iter_mut().zip(p.chunks_exact(3)).zip(g) {
         if let [r, gr, b] = *rgb {
             *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
         }
     }
+}
+
+/// Pixels per black test of [`add_span`]: two lane groups.
+const SPAN: usize = 2 * LANES;
+
+/// Adds one group of [`LANES`] pixels unless it is black.
+#[inline(always)]
+fn add_group(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    if any_byte_above(or_words(p), t.red.min(t.green).min(t.blue)) {
+        add_pixels(acc, p, g, t, by_bits);
+    }
+}
+
+/// Adds a span of [`SPAN`] pixels (`3 · SPAN` bytes, whole) unless it is black, then each of
+/// its two groups unless that one is.
+#[inline(always)]
+fn add_span(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    if !any_byte_above(or_words(p), t.red.min(t.green).min(t.blue)) {
+        return;
+    }
+    if let (Some((p0, p1)), Some((g0, g1))) =
+        (p.split_at_checked(3 * LANES), g.split_at_checked(LANES))
+    {
+        add_group(acc, p0, g0, t, by_bits);
+        add_group(acc, p1, g1, t, by_bits);
+    }
+}
+
+/// Adds the pixels after the last whole span: whole groups, then the rest.
+fn add_tail(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    let mut pc = p.chunks_exact(3 * LANES);
+    let mut gc = g.chunks_exact(LANES);
+    for (p, g) in (&mut pc).zip(&mut gc) {
+        add_group(acc, p, g, t, by_bits);
+    }
+    add_pixels(acc, pc.remainder(), gc.remainder(), t, by_bits);
+}
+
+/// `Σ_i gx[i] · w(pixel i)` over a row of RGB8 bytes (`3 · gx.len()` of them, or none), in
+/// [`LANES`] lanes, bit-identical to [`row_sum_classes`] over the same pixels' classes.
+///
+/// A run of pixels whose bytes are all at or below the lowest cutoff is black and adds `+0.0` to
+/// every lane, so it is skipped, exactly (the lanes are never `−0.0`): spans of [`SPAN`] pixels,
+/// then their two groups, are tested eight bytes at a time (the bitwise OR of their words: a
+/// test that may only send a black run through the general path).
+fn row_sum_rgb(row: &[u8], gx: &[f64], t: &Thresholds, by_bits: &[f64; 8]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let mut px = row.chunks_exact(3 * SPAN);
+    let mut g = gx.chunks_exact(SPAN);
+    for (p, g) in (&mut px).zip(&mut g) {
+        add_span(&mut acc, p, g, t, by_bits);
+    }
+    add_tail(&mut acc, px.remainder(), g.remainder(), t, by_bits);
     reduce(&acc)
 }
 
-/// [`row_sum_rgb`] of `N` rows at once, group by group (the same lanes and order for each row,
+/// [`row_sum_rgb`] of `N` rows at once, span by span (the same lanes and order for each row,
 /// so the sums are bit-identical), so that the memory reads of the `N` rows are in flight
 /// together: rows of a large frame lie in different pages, where the hardware prefetcher starts
 /// over on every row.
@@ -218,47 +253,29 @@ fn row_sums_rgb_n<const N: usize>(
     t: &Thresholds,
     by_bits: &[f64; 8],
 ) -> [f64; N] {
-    let lowest = t.red.min(t.green).min(t.blue);
-    let mut acc = [[0.0; LANES]; N];
-    let n = gx.len() / LANES;
-    let full = 3 * LANES * n;
-    if rows.iter().any(|r| r.len() < full) {
+    if rows.iter().any(|r| r.len() != 3 * gx.len()) {
         return rows.map(|r| row_sum_rgb(r, gx, t, by_bits));
     }
-    for (i, g) in gx.chunks_exact(LANES).enumerate() {
-        let at = 3 * LANES * i..3 * LANES * (i + 1);
+    let mut acc = [[0.0; LANES]; N];
+    let spans = gx.len() / SPAN;
+    for (i, g) in gx.chunks_exact(SPAN).enumerate() {
+        let at = 3 * SPAN * i..3 * SPAN * (i + 1);
         for (acc, row) in acc.iter_mut().zip(rows) {
-            let Some(p) = row.get(at.clone()) else {
-                continue;
-            };
-            let mut any = 0u64;
-            for word in p.chunks_exact(8) {
-                let mut bytes = [0u8; 8];
-                bytes.copy_from_slice(word);
-                any |= u64::from_le_bytes(bytes);
-            }
-            if !any_byte_above(any, lowest) {
-                continue;
-            }
-            for ((a, rgb), &wx) in acc.iter_mut().zip(p.chunks_exact(3)).zip(g) {
-                if let [r, gr, b] = *rgb {
-                    *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
-                }
+            if let Some(p) = row.get(at.clone()) {
+                add_span(acc, p, g, t, by_bits);
             }
         }
     }
-    let rest = gx.get(LANES * n..).unwrap_or(&[]);
+    let g_tail = gx.get(SPAN * spans..).unwrap_or(&[]);
     let mut out = [0.0; N];
     for ((o, acc), row) in out.iter_mut().zip(&mut acc).zip(rows) {
-        for ((a, rgb), &wx) in acc
-            .iter_mut()
-            .zip(row.get(full..).unwrap_or(&[]).chunks_exact(3))
-            .zip(rest)
-        {
-            if let [r, gr, b] = *rgb {
-                *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
-            }
-        }
+        add_tail(
+            acc,
+            row.get(3 * SPAN * spans..).unwrap_or(&[]),
+            g_tail,
+            t,
+            by_bits,
+        );
         *o = reduce(acc);
     }
     out
@@ -483,6 +500,50 @@ mod tests {
         assert_eq!(relative_intensity(3.0, 2.0), 1.5);
         assert_eq!(normalized_intensity(0.0, 10.0), 0.0);
         assert_eq!(normalized_intensity(10.0, 10.0), 1.0);
+    }
+
+    #[test]
+    fn black_skip_tests_are_exact_for_every_cutoff() {
+        // Every byte value against every cutoff, in each of the eight byte positions of a word.
+        for t in 0..=255u8 {
+            for v in 0..=255u8 {
+                for k in 0..8 {
+                    let word = u64::from(v) << (8 * k);
+                    assert_eq!(any_byte_above(word, t), v > t, "byte {v}, cutoff {t}");
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 512, ..Default::default() })]
+
+        /// The RGB row sum equals the class-map row sum bit for bit, and the N-row form each
+        /// single row, for any row length and cutoffs.
+        #[test]
+        fn rgb_row_sums_equal_class_row_sums(
+            bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..400),
+            dark in proptest::prelude::any::<bool>(),
+            (tr, tg, tb) in (0..=255u8, 0..=255u8, 0..=255u8),
+            offset in 0.0..1.0f64,
+        ) {
+            use crate::vision::segment::classify;
+            let t = Thresholds { red: tr, green: tg, blue: tb };
+            // Mostly dark rows exercise the skips; raw random bytes the general path.
+            let row: Vec<u8> = bytes.iter().map(|&b| if dark && b < 230 { b / 4 } else { b }).collect();
+            let n = row.len() / 3;
+            let row = &row[..3 * n];
+            let gx: Vec<f64> = (0..n).map(|i| (-(i as f64 - offset * n as f64).powi(2) / 900.0).exp()).collect();
+            let w = ColorWeights { red: 0.3, green: 0.5, blue: 1.7 };
+            let classes: Vec<PoolClass> = row.chunks_exact(3).map(|p| classify([p[0], p[1], p[2]], &t)).collect();
+            let want = row_sum_classes(&classes, &gx, &w.table());
+            let got = row_sum_rgb(row, &gx, &t, &weights_by_bits(&w));
+            proptest::prop_assert_eq!(got.to_bits(), want.to_bits());
+            let four = row_sums_rgb_n([row, row, &[], row], &gx, &t, &weights_by_bits(&w));
+            proptest::prop_assert_eq!(four[0].to_bits(), want.to_bits());
+            proptest::prop_assert_eq!(four[3].to_bits(), want.to_bits());
+            proptest::prop_assert_eq!(four[2], 0.0);
+        }
     }
 
     #[test]
