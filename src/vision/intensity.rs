@@ -3,13 +3,33 @@
 //!
 //! `I = Σ_p g(p)·w(p)` with `g(p) = exp(−(x−x_c)²/2σx² − (y−y_c)²/2σy²)` (eq. 1, 2). The Gaussian is
 //! separable, `g = gx(x)·gy(y)`, so two 1-D tables give it for every pixel; `I` is then
-//! `Σ_y gy(y) · Σ_x gx(x)·w(x, y)`, summed serially in row order (deterministic). It differs
-//! from a per-pixel `exp` only by rounding (relative ~1e-15).
+//! `Σ_y gy(y) · Σ_x gx(x)·w(x, y)`. Each row's inner sum is accumulated in [`LANES`] fixed
+//! lanes (pixel `i` of the row into lane `i mod LANES`, the lanes added in a fixed tree), so it
+//! can run several additions at once; the rows are then summed serially in row order. The order
+//! is fixed, so the result is deterministic, and it differs from a per-pixel `exp` summed in
+//! plain order only by rounding (relative ~1e-15).
+//!
+//! [`raw_intensity`] sums the whole frame (the reference); [`WindowedIntensity`] sums only the
+//! pixels within [`WINDOW_SIGMAS`] σ of the centroid, straight from the RGB frame, at a cost
+//! independent of the frame size, within the bound of [`window_error_bound`]. When the window
+//! covers the whole frame the two are bit-identical.
+
+use std::ops::Range;
 
 use super::{
-    segment::{ClassMap, PoolClass},
-    Centroid,
+    segment::{ClassMap, PoolClass, Thresholds},
+    Centroid, RgbView,
 };
+
+/// Lanes of the per-row sum (see the module docs): 8 `f64`, one cache line of partial sums.
+pub const LANES: usize = 8;
+
+/// Half-width of the intensity window of [`WindowedIntensity`], in σ: pixels with
+/// `|x − x_c| > k·σx` or `|y − y_c| > k·σy` are left out of the sum (k = 6).
+///
+/// The Gaussian mass left out is below `4e-9` of the whole; as an absolute error of `I` it is at
+/// most [`window_error_bound`] (`4.5e-6` with the paper's σ = 30 px and `w_B` = 0.16).
+pub const WINDOW_SIGMAS: f64 = 6.0;
 
 /// Colour weights `w_R < w_G < w_B` (paper §5 C, eq. 2); black weighs 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,16 +74,28 @@ impl ColorWeights {
 /// Fills `out` with the 1-D Gaussian decay `exp(−(k − center)² / 2σ²)` for `k = 0..len`
 /// (one factor of eq. 1).
 pub fn gaussian_table_into(center: f64, sigma: f64, len: u32, out: &mut Vec<f64>) {
+    gaussian_table_range_into(center, sigma, 0..len, out);
+}
+
+/// [`gaussian_table_into`] for `k` in `range` only: `out[i]` is the decay at `range.start + i`,
+/// bit-identical to the full table's entry for the same `k`.
+pub(crate) fn gaussian_table_range_into(
+    center: f64,
+    sigma: f64,
+    range: Range<u32>,
+    out: &mut Vec<f64>,
+) {
     out.clear();
     // In units of sigma: finite for every sigma > 0 (1 / 2σ² would overflow for tiny sigmas and
-    // turn the centre pixel's 0 · ∞ into NaN).
-    out.extend((0..len).map(|k| {
+    // turn the centre pixel's 0 · ∞ into NaN; d² would overflow for far centroids).
+    out.extend(range.map(|k| {
         let z = (f64::from(k) - center) / sigma;
         (-0.5 * z * z).exp()
     }));
 }
 
-/// `Σ_y gy[y] · Σ_x gx[x]·value(x, y)` over rows of values: the separable Gaussian-weighted sum.
+/// `Σ_y gy[y] · Σ_x gx[x]·value(x, y)` over rows of values: the separable Gaussian-weighted sum,
+/// every sum serial.
 pub(crate) fn separable_sum<'a, T: Copy + 'a>(
     rows: impl Iterator<Item = &'a [T]>,
     gx: &[f64],
@@ -77,6 +109,180 @@ pub(crate) fn separable_sum<'a, T: Copy + 'a>(
         })
         .sum()
 }
+
+/// The lanes added in a fixed tree.
+#[inline]
+fn reduce(acc: &[f64; LANES]) -> f64 {
+    let [a, b, c, d, e, f, g, h] = *acc;
+    ((a + b) + (c + d)) + ((e + f) + (g + h))
+}
+
+/// `Σ_i gx[i] · table[classes[i]]` in [`LANES`] lanes (the reference row sum).
+fn row_sum_classes(classes: &[PoolClass], gx: &[f64], table: &[f64; 4]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let mut c = classes.chunks_exact(LANES);
+    let mut g = gx.chunks_exact(LANES);
+    for (c, g) in (&mut c).zip(&mut g) {
+        for ((a, &class), &wx) in acc.iter_mut().zip(c).zip(g) {
+            *a += wx * table[class.index() & 3];
+        }
+    }
+    for ((a, &class), &wx) in acc.iter_mut().zip(c.remainder()).zip(g.remainder()) {
+        *a += wx * table[class.index() & 3];
+    }
+    reduce(&acc)
+}
+
+/// The weight of a pixel by its "on" bits `r | g << 1 | b << 2` (paper §5 A precedence: blue,
+/// then green, then red).
+fn weights_by_bits(weights: &ColorWeights) -> [f64; 8] {
+    let (r, g, b) = (weights.red, weights.green, weights.blue);
+    [0.0, r, g, g, b, b, b, b]
+}
+
+/// The "on" bits `r | g << 1 | b << 2` of one RGB pixel (strict `>`, as [`super::segment::classify`]).
+#[inline(always)]
+fn on_bits(r: u8, g: u8, b: u8, t: &Thresholds) -> usize {
+    usize::from(r > t.red) | usize::from(g > t.green) << 1 | usize::from(b > t.blue) << 2
+}
+
+const LOW7: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+const HIGH: u64 = 0x8080_8080_8080_8080;
+const ONES: u64 = 0x0101_0101_0101_0101;
+
+/// Whether some byte of `x` is greater than `t` (exact, eight bytes at once): the low seven bits
+/// plus `127 − t mod 128` carry into bit 7 exactly when they exceed `t mod 128`, never into the
+/// next byte.
+#[inline(always)]
+fn any_byte_above(x: u64, t: u8) -> bool {
+    let m = if t >= 128 {
+        x & ((x & LOW7) + u64::from(255 - t) * ONES)
+    } else {
+        x | ((x & LOW7) + u64::from(127 - t) * ONES)
+    };
+    m & HIGH != 0
+}
+
+/// The bitwise OR of the 8-byte words of `bytes` (bytes past the last whole word are ignored).
+#[inline(always)]
+fn or_words(bytes: &[u8]) -> u64 {
+    bytes.chunks_exact(8).fold(0, |any, word| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(word);
+        any | u64::from_le_bytes(b)
+    })
+}
+
+/// Adds `gx[i] · w(pixel i)` to lane `i` for the (at most [`LANES`]) pixels of `p`, with no
+/// branch per pixel.
+#[inline(always)]
+fn add_pixels(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    for ((a, rgb), &wx) in acc.iter_mut().zip(p.chunks_exact(3)).zip(g) {
+        if let [r, gr, b] = *rgb {
+            *a += wx * by_bits[on_bits(r, gr, b, t) & 7];
+        }
+    }
+}
+
+/// Pixels per black test of [`add_span`]: two lane groups.
+const SPAN: usize = 2 * LANES;
+
+/// Adds one group of [`LANES`] pixels unless it is black.
+#[inline(always)]
+fn add_group(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    if any_byte_above(or_words(p), t.red.min(t.green).min(t.blue)) {
+        add_pixels(acc, p, g, t, by_bits);
+    }
+}
+
+/// Adds a span of [`SPAN`] pixels (`3 · SPAN` bytes, whole) unless it is black, then each of
+/// its two groups unless that one is.
+#[inline(always)]
+fn add_span(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    if !any_byte_above(or_words(p), t.red.min(t.green).min(t.blue)) {
+        return;
+    }
+    if let (Some((p0, p1)), Some((g0, g1))) =
+        (p.split_at_checked(3 * LANES), g.split_at_checked(LANES))
+    {
+        add_group(acc, p0, g0, t, by_bits);
+        add_group(acc, p1, g1, t, by_bits);
+    }
+}
+
+/// Adds the pixels after the last whole span: whole groups, then the rest.
+fn add_tail(acc: &mut [f64; LANES], p: &[u8], g: &[f64], t: &Thresholds, by_bits: &[f64; 8]) {
+    let mut pc = p.chunks_exact(3 * LANES);
+    let mut gc = g.chunks_exact(LANES);
+    for (p, g) in (&mut pc).zip(&mut gc) {
+        add_group(acc, p, g, t, by_bits);
+    }
+    add_pixels(acc, pc.remainder(), gc.remainder(), t, by_bits);
+}
+
+/// `Σ_i gx[i] · w(pixel i)` over a row of RGB8 bytes (`3 · gx.len()` of them, or none), in
+/// [`LANES`] lanes, bit-identical to [`row_sum_classes`] over the same pixels' classes.
+///
+/// A run of pixels whose bytes are all at or below the lowest cutoff is black and adds `+0.0` to
+/// every lane, so it is skipped, exactly (the lanes are never `−0.0`): spans of [`SPAN`] pixels,
+/// then their two groups, are tested eight bytes at a time (the bitwise OR of their words: a
+/// test that may only send a black run through the general path).
+fn row_sum_rgb(row: &[u8], gx: &[f64], t: &Thresholds, by_bits: &[f64; 8]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let mut px = row.chunks_exact(3 * SPAN);
+    let mut g = gx.chunks_exact(SPAN);
+    for (p, g) in (&mut px).zip(&mut g) {
+        add_span(&mut acc, p, g, t, by_bits);
+    }
+    add_tail(&mut acc, px.remainder(), g.remainder(), t, by_bits);
+    reduce(&acc)
+}
+
+/// [`row_sum_rgb`] of `N` rows at once, span by span (the same lanes and order for each row,
+/// so the sums are bit-identical), so that the memory reads of the `N` rows are in flight
+/// together: rows of a large frame lie in different pages, where the hardware prefetcher starts
+/// over on every row.
+fn row_sums_rgb_n<const N: usize>(
+    rows: [&[u8]; N],
+    gx: &[f64],
+    t: &Thresholds,
+    by_bits: &[f64; 8],
+) -> [f64; N] {
+    if rows.iter().any(|r| r.len() != 3 * gx.len()) {
+        return rows.map(|r| row_sum_rgb(r, gx, t, by_bits));
+    }
+    let mut acc = [[0.0; LANES]; N];
+    let spans = gx.len() / SPAN;
+    for (i, g) in gx.chunks_exact(SPAN).enumerate() {
+        let at = 3 * SPAN * i..3 * SPAN * (i + 1);
+        for (acc, row) in acc.iter_mut().zip(rows) {
+            if let Some(p) = row.get(at.clone()) {
+                add_span(acc, p, g, t, by_bits);
+            }
+        }
+    }
+    let g_tail = gx.get(SPAN * spans..).unwrap_or(&[]);
+    let mut out = [0.0; N];
+    for ((o, acc), row) in out.iter_mut().zip(&mut acc).zip(rows) {
+        add_tail(
+            acc,
+            row.get(3 * SPAN * spans..).unwrap_or(&[]),
+            g_tail,
+            t,
+            by_bits,
+        );
+        *o = reduce(acc);
+    }
+    out
+}
+
+/// `Σ_y gy[y] · row_sums[y]`, serially in row order.
+fn combine_rows(row_sums: impl Iterator<Item = f64>, gy: &[f64]) -> f64 {
+    row_sums.zip(gy).fold(0.0, |total, (s, &wy)| total + wy * s)
+}
+
+/// Window rows summed together by [`WindowedIntensity`], so that their memory reads overlap.
+const ROWS_AT_ONCE: usize = 4;
 
 /// The unscaled intensity `I = Σ_p g(p)·w(p)` over the whole segmented frame (paper §5 C, step 3).
 ///
@@ -110,10 +316,118 @@ pub(crate) fn raw_intensity_with_tables(
     weights: &ColorWeights,
 ) -> f64 {
     let table = weights.table();
-    let rows = (0..map.height()).map(|y| map.row(y));
-    separable_sum(rows, gx, gy, |c: PoolClass| {
-        table.get(c.index()).copied().unwrap_or(0.0)
-    })
+    let rows = (0..map.height()).map(|y| row_sum_classes(map.row(y), gx, &table));
+    combine_rows(rows, gy)
+}
+
+/// The pixels `k` with `|k − center| ≤ k·σ` (and a pixel more on each side), clipped to
+/// `0..len`: `floor(center − kσ) ..= ceil(center + kσ)`.
+pub fn window_range(center: f64, sigma: f64, len: u32) -> Range<u32> {
+    let reach = WINDOW_SIGMAS * sigma;
+    let len_f = f64::from(len);
+    // Finite centre and σ: both ends are finite or ±∞, never NaN; clamped before the cast.
+    let start = (center - reach).floor().clamp(0.0, len_f) as u32;
+    let end = ((center + reach).ceil() + 1.0).clamp(0.0, len_f) as u32;
+    start..end.max(start)
+}
+
+/// An upper bound on `|I_window − I|`, the absolute error of [`WindowedIntensity`] against the
+/// full-frame [`raw_intensity`] (rounding aside), for any frame and centroid.
+///
+/// A left-out pixel has `|x − x_c| > kσx` or `|y − y_c| > kσy` (k = [`WINDOW_SIGMAS`]), and
+/// weighs at most `w_max` (`weights.blue`). Per axis the left-out decay sums to at most
+/// `T = 2·e^(−k²/2)·(1 + σ/k)` (each tail: its largest term plus the Gaussian tail integral,
+/// `∫_{kσ}^∞ e^(−u²/2σ²) du ≤ (σ/k)·e^(−k²/2)`), and the whole axis to at most
+/// `G = 1 + σ·√(2π)`; so the error is at most `w_max · (Tx·Gy + Gx·Ty)`. With the paper's σ = 30
+/// px and `w_max` = 0.16 that is `4.5e-6`.
+///
+/// ```
+/// use oxycut::vision::intensity::window_error_bound;
+/// assert!(window_error_bound(30.0, 30.0, 0.16) < 1e-5);
+/// ```
+pub fn window_error_bound(sigma_x: f64, sigma_y: f64, w_max: f64) -> f64 {
+    let k = WINDOW_SIGMAS;
+    let tail = |s: f64| 2.0 * (-k * k / 2.0).exp() * (1.0 + s / k);
+    let whole = |s: f64| 1.0 + s * (2.0 * std::f64::consts::PI).sqrt();
+    w_max * (tail(sigma_x) * whole(sigma_y) + whole(sigma_x) * tail(sigma_y))
+}
+
+/// The raw intensity over the window of [`WINDOW_SIGMAS`] σ around the centroid, read straight
+/// from the RGB frame, with reusable Gaussian tables (the hot path of
+/// [`FrameAnalyzer`](super::FrameAnalyzer)).
+///
+/// Each window row is classified and weighted in one pass ([`LANES`] lanes, a table lookup by
+/// the pixel's "on" bits, no branch per pixel; groups of black pixels are skipped), four rows
+/// interleaved so that their memory reads overlap. The cost
+/// depends on σ, not on the frame size: `(2kσx + 3) × (2kσy + 3)` pixels at most. The result is
+/// within [`window_error_bound`] of [`raw_intensity`] of the segmented frame, and bit-identical
+/// to it when the window covers the frame.
+///
+/// The tables are rebuilt only when the frame size, centroid or σ change; after that
+/// [`raw_intensity`](Self::raw_intensity) allocates nothing.
+///
+/// ```
+/// use oxycut::vision::{intensity::{raw_intensity, WindowedIntensity, ColorWeights}, segment::segment, Centroid, RgbView, Thresholds};
+/// let frame = image::RgbImage::from_fn(64, 48, |x, _| image::Rgb([255, 255, (4 * x) as u8]));
+/// let (c, w, t) = (Centroid::new(20.0, 30.0), ColorWeights::default(), Thresholds::default());
+/// let mut windowed = WindowedIntensity::default();
+/// let i = windowed.raw_intensity(RgbView::from(&frame), &t, c, 30.0, 30.0, &w);
+/// let map = segment(RgbView::from(&frame), &t);
+/// assert_eq!(i, raw_intensity(&map, c, 30.0, 30.0, &w)); // the window covers this frame
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct WindowedIntensity {
+    gx: Vec<f64>,
+    gy: Vec<f64>,
+    columns: Range<u32>,
+    rows: Range<u32>,
+    /// Frame size, centroid and σ (as bits) the tables were built for.
+    built_for: Option<((u32, u32), [u64; 4])>,
+}
+
+impl WindowedIntensity {
+    /// `I` (paper §5 C, step 3) over the window around `centroid`, classifying with `thresholds`.
+    pub fn raw_intensity(
+        &mut self,
+        frame: RgbView<'_>,
+        thresholds: &Thresholds,
+        centroid: Centroid,
+        sigma_x: f64,
+        sigma_y: f64,
+        weights: &ColorWeights,
+    ) -> f64 {
+        let size = frame.dimensions();
+        let key = [
+            centroid.x.to_bits(),
+            centroid.y.to_bits(),
+            sigma_x.to_bits(),
+            sigma_y.to_bits(),
+        ];
+        if self.built_for != Some((size, key)) {
+            self.columns = window_range(centroid.x, sigma_x, size.0);
+            self.rows = window_range(centroid.y, sigma_y, size.1);
+            gaussian_table_range_into(centroid.x, sigma_x, self.columns.clone(), &mut self.gx);
+            gaussian_table_range_into(centroid.y, sigma_y, self.rows.clone(), &mut self.gy);
+            self.built_for = Some((size, key));
+        }
+        let by_bits = weights_by_bits(weights);
+        let bytes = 3 * self.columns.start as usize..3 * self.columns.end as usize;
+        let row = |y: u32| frame.row(y).get(bytes.clone()).unwrap_or(&[]);
+        let end = self.rows.end;
+        let (gx, by_bits) = (&self.gx, &by_bits);
+        let sums = self.rows.clone().step_by(ROWS_AT_ONCE).flat_map(|y| {
+            if y + (ROWS_AT_ONCE as u32) <= end {
+                let rows = std::array::from_fn(|k| row(y + k as u32));
+                row_sums_rgb_n::<ROWS_AT_ONCE>(rows, gx, thresholds, by_bits).map(Some)
+            } else {
+                std::array::from_fn(|k| {
+                    let yk = y + k as u32;
+                    (yk < end).then(|| row_sum_rgb(row(yk), gx, thresholds, by_bits))
+                })
+            }
+        });
+        combine_rows(sums.flatten(), &self.gy)
+    }
 }
 
 /// `Ĩ = I / I_cal` (paper §5 C, step 4): intensity relative to the calibration baseline,
@@ -181,6 +495,50 @@ mod tests {
         assert_eq!(relative_intensity(3.0, 2.0), 1.5);
         assert_eq!(normalized_intensity(0.0, 10.0), 0.0);
         assert_eq!(normalized_intensity(10.0, 10.0), 1.0);
+    }
+
+    #[test]
+    fn black_skip_tests_are_exact_for_every_cutoff() {
+        // Every byte value against every cutoff, in each of the eight byte positions of a word.
+        for t in 0..=255u8 {
+            for v in 0..=255u8 {
+                for k in 0..8 {
+                    let word = u64::from(v) << (8 * k);
+                    assert_eq!(any_byte_above(word, t), v > t, "byte {v}, cutoff {t}");
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 512, ..Default::default() })]
+
+        /// The RGB row sum equals the class-map row sum bit for bit, and the N-row form each
+        /// single row, for any row length and cutoffs.
+        #[test]
+        fn rgb_row_sums_equal_class_row_sums(
+            bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..400),
+            dark in proptest::prelude::any::<bool>(),
+            (tr, tg, tb) in (0..=255u8, 0..=255u8, 0..=255u8),
+            offset in 0.0..1.0f64,
+        ) {
+            use crate::vision::segment::classify;
+            let t = Thresholds { red: tr, green: tg, blue: tb };
+            // Mostly dark rows exercise the skips; raw random bytes the general path.
+            let row: Vec<u8> = bytes.iter().map(|&b| if dark && b < 230 { b / 4 } else { b }).collect();
+            let n = row.len() / 3;
+            let row = &row[..3 * n];
+            let gx: Vec<f64> = (0..n).map(|i| (-(i as f64 - offset * n as f64).powi(2) / 900.0).exp()).collect();
+            let w = ColorWeights { red: 0.3, green: 0.5, blue: 1.7 };
+            let classes: Vec<PoolClass> = row.chunks_exact(3).map(|p| classify([p[0], p[1], p[2]], &t)).collect();
+            let want = row_sum_classes(&classes, &gx, &w.table());
+            let got = row_sum_rgb(row, &gx, &t, &weights_by_bits(&w));
+            proptest::prop_assert_eq!(got.to_bits(), want.to_bits());
+            let four = row_sums_rgb_n([row, row, &[], row], &gx, &t, &weights_by_bits(&w));
+            proptest::prop_assert_eq!(four[0].to_bits(), want.to_bits());
+            proptest::prop_assert_eq!(four[3].to_bits(), want.to_bits());
+            proptest::prop_assert_eq!(four[2], 0.0);
+        }
     }
 
     #[test]

@@ -17,8 +17,6 @@ pub use frame::{FrameError, RgbView};
 pub use intensity::ColorWeights;
 pub use segment::{ClassMap, PoolClass, Thresholds};
 
-use convexity::PoolFinder;
-
 /// The torch flame's centroid in the image, px (x = column, y = row; pixel centres at integers).
 /// It may lie off the frame; it must be finite.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -214,25 +212,40 @@ impl PoolFeatures {
     }
 }
 
-/// The reusable per-frame vision pipeline (paper §5): segment, select the pool, measure
-/// convexity and intensity, combine into the combustion state.
+/// The reusable per-frame vision pipeline (paper §5): select the pool, measure convexity and
+/// intensity, combine into the combustion state.
 ///
-/// It owns its scratch buffers and [`analyze_into`](Self::analyze_into) allocates nothing once
-/// they are warm: the first frame of a size sizes the per-pixel buffers and the Gaussian tables;
-/// the point and fill buffers keep the largest capacity any frame has needed, so only a pool
-/// outline longer than any before grows one, once (`tests/no_alloc.rs` counts allocations).
-/// Results equal the free functions' exactly. `FrameAnalyzer` is `Send` and `Sync`; it needs
-/// `&mut self` per frame, so use one per thread.
+/// It reads the RGB frame directly and never segments the whole of it: the pool is found with
+/// [`PoolSearch`](convexity::PoolSearch) (only blobs near the flame centroid, or enclosing it,
+/// are traced) and the intensity with [`WindowedIntensity`](intensity::WindowedIntensity) (only
+/// pixels within [`WINDOW_SIGMAS`](intensity::WINDOW_SIGMAS) σ of the centroid), so the cost per
+/// frame depends on σ and the pool, not on the frame size.
+///
+/// # Results
+/// [`analyze_into`](Self::analyze_into) equals [`analyze_frame`] (the full-frame free
+/// functions) exactly in everything but the intensity: the same pool, shape, contour and hull.
+/// `raw_intensity` is within [`window_error_bound`](intensity::window_error_bound) of the
+/// full-frame sum (`4.5e-6` absolute with the paper's σ = 30 px, about `4e-9` of the Gaussian
+/// mass), and bit-identical to it when the window covers the frame; `relative_intensity`,
+/// `intensity` and `state` follow from it.
+///
+/// # Allocation
+/// After warm-up, [`analyze_into`](Self::analyze_into) allocates nothing
+/// (`tests/no_alloc.rs` counts): the first frame of a size sizes the per-pixel visit stamps (one
+/// `u32` per pixel, kept for the largest frame seen) and the Gaussian tables (rebuilt only when
+/// the frame size changes); the fill stack and the point buffers (here and in `out`) keep the
+/// largest capacity any frame has needed, so only a frame needing more than every frame before
+/// (a longer pool outline, a larger blob to fill) grows one, once.
+///
+/// # Thread safety
+/// `FrameAnalyzer` is `Send` and `Sync`; it needs `&mut self` per frame, so use one per thread
+/// (as [`analyze_batch`] does).
 #[derive(Debug, Clone)]
 pub struct FrameAnalyzer {
     params: VisionParams,
     calibration: Calibration,
-    map: ClassMap,
-    finder: PoolFinder,
-    gx: Vec<f64>,
-    gy: Vec<f64>,
-    /// Frame size the Gaussian tables were built for.
-    tables_for: Option<(u32, u32)>,
+    search: convexity::PoolSearch,
+    intensity: intensity::WindowedIntensity,
 }
 
 impl FrameAnalyzer {
@@ -246,11 +259,8 @@ impl FrameAnalyzer {
         Ok(Self {
             params,
             calibration,
-            map: ClassMap::default(),
-            finder: PoolFinder::default(),
-            gx: Vec::new(),
-            gy: Vec::new(),
-            tables_for: None,
+            search: convexity::PoolSearch::default(),
+            intensity: intensity::WindowedIntensity::default(),
         })
     }
 
@@ -264,34 +274,30 @@ impl FrameAnalyzer {
         &self.calibration
     }
 
-    /// The segmented last frame (paper §5 A), e.g. for overlays.
-    pub fn class_map(&self) -> &ClassMap {
-        &self.map
-    }
-
     /// Analyses one frame into `out`, reusing `out`'s point buffers (paper §5 A–D).
     pub fn analyze_into<'a>(&mut self, frame: impl Into<RgbView<'a>>, out: &mut PoolFeatures) {
         let frame = frame.into();
         let p = &self.params;
         let centroid = self.calibration.centroid;
-        segment::segment_into(frame, &p.thresholds, &mut self.map);
 
-        out.shape = self.finder.find(&self.map, centroid, p.max_distance);
+        out.shape = self
+            .search
+            .find(frame, p.thresholds.blue, centroid, p.max_distance);
         out.contour.clear();
         out.hull.clear();
         if out.shape.is_some() {
-            out.contour.extend_from_slice(&self.finder.best);
-            out.hull.extend_from_slice(&self.finder.hull);
+            out.contour.extend_from_slice(self.search.contour());
+            out.hull.extend_from_slice(self.search.hull());
         }
 
-        let size = frame.dimensions();
-        if self.tables_for != Some(size) {
-            intensity::gaussian_table_into(centroid.x, p.sigma_x, size.0, &mut self.gx);
-            intensity::gaussian_table_into(centroid.y, p.sigma_y, size.1, &mut self.gy);
-            self.tables_for = Some(size);
-        }
-        out.raw_intensity =
-            intensity::raw_intensity_with_tables(&self.map, &self.gx, &self.gy, &p.weights);
+        out.raw_intensity = self.intensity.raw_intensity(
+            frame,
+            &p.thresholds,
+            centroid,
+            p.sigma_x,
+            p.sigma_y,
+            &p.weights,
+        );
         out.relative_intensity =
             intensity::relative_intensity(out.raw_intensity, self.calibration.baseline);
         out.intensity = intensity::normalized_intensity(out.relative_intensity, p.saturation);
@@ -304,6 +310,53 @@ impl FrameAnalyzer {
         self.analyze_into(frame, &mut out);
         out
     }
+}
+
+/// Analyses many frames in parallel (rayon): the frames are split into one contiguous chunk per
+/// thread, each chunk runs through its own [`FrameAnalyzer`], and the results come back in input
+/// order, identical to analysing the frames one after the other (a frame's result does not
+/// depend on the frames before it).
+///
+/// For recorded footage, not the control loop: each call warms up one analyzer per chunk, and
+/// the whole batch is in memory, so feed it bounded batches (e.g. 64 frames).
+///
+/// ```
+/// use oxycut::vision::{analyze_batch, Calibration, Centroid, FrameAnalyzer, RgbView, VisionParams};
+/// use oxycut::synthetic::SyntheticPool;
+/// let frames: Vec<_> = (0..6).map(|k| SyntheticPool { radius: 10.0 + 5.0 * k as f64, ..SyntheticPool::default() }.render(640, 480)).collect();
+/// let views: Vec<RgbView> = frames.iter().map(RgbView::from).collect();
+/// let cal = Calibration { centroid: Centroid::new(320.0, 240.0), baseline: 20.0 };
+/// let batch = analyze_batch(&views, &VisionParams::default(), &cal)?;
+/// let mut analyzer = FrameAnalyzer::new(VisionParams::default(), cal)?;
+/// assert!(batch.iter().zip(&frames).all(|(b, f)| *b == analyzer.analyze(f)));
+/// # Ok::<(), oxycut::vision::VisionError>(())
+/// ```
+///
+/// # Errors
+/// [`VisionError::InvalidParameter`] for any parameter outside its documented range.
+pub fn analyze_batch(
+    frames: &[RgbView<'_>],
+    params: &VisionParams,
+    calibration: &Calibration,
+) -> Result<Vec<PoolFeatures>, VisionError> {
+    use rayon::prelude::*;
+    params.validate()?;
+    calibration.validate()?;
+    let mut out = vec![PoolFeatures::default(); frames.len()];
+    let chunk = frames
+        .len()
+        .div_ceil(rayon::current_num_threads().max(1))
+        .max(1);
+    out.par_chunks_mut(chunk)
+        .zip(frames.par_chunks(chunk))
+        .try_for_each(|(outs, frames)| {
+            let mut analyzer = FrameAnalyzer::new(*params, *calibration)?;
+            for (o, &frame) in outs.iter_mut().zip(frames) {
+                analyzer.analyze_into(frame, o);
+            }
+            Ok::<(), VisionError>(())
+        })?;
+    Ok(out)
 }
 
 /// The whole per-frame vision feedback (paper §5) in one call, composed of the free functions of
@@ -482,6 +535,38 @@ mod tests {
         let f = analyze_frame(&white, &p, &cal())?;
         assert_eq!(f.shape.map(|s| s.contour_area), Some(361.0));
         assert_eq!(f.convexity(), Some(1.0));
+        Ok(())
+    }
+
+    #[test]
+    fn batch_equals_the_sequential_run_in_input_order() -> Result<(), VisionError> {
+        use crate::synthetic::SyntheticPool;
+        let p = VisionParams::default();
+        let cal = Calibration {
+            centroid: Centroid::new(100.0, 80.0),
+            baseline: 3.0,
+        };
+        // Mixed sizes and pools, more frames than threads, an empty frame among them.
+        let frames: Vec<image::RgbImage> = (0..23u32)
+            .map(|k| {
+                let size = [(200, 160), (320, 240), (0, 0), (150, 120)][k as usize % 4];
+                SyntheticPool {
+                    center: (95.0 + f64::from(k % 5), 78.0),
+                    radius: 5.0 + 3.0 * f64::from(k),
+                    seed: u64::from(k),
+                    ..SyntheticPool::default()
+                }
+                .render(size.0, size.1)
+            })
+            .collect();
+        let views: Vec<RgbView> = frames.iter().map(RgbView::from).collect();
+        let mut analyzer = FrameAnalyzer::new(p, cal)?;
+        let sequential: Vec<PoolFeatures> = frames.iter().map(|f| analyzer.analyze(f)).collect();
+        assert_eq!(analyze_batch(&views, &p, &cal)?, sequential);
+        assert!(sequential.iter().any(PoolFeatures::pool_found));
+        assert_eq!(analyze_batch(&[], &p, &cal)?, Vec::new());
+        let bad = VisionParams { lambda: 2.0, ..p };
+        assert!(analyze_batch(&views, &bad, &cal).is_err());
         Ok(())
     }
 
