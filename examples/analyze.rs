@@ -19,6 +19,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use clap::Parser;
+
+#[path = "common/cli.rs"]
+mod cli;
 use image::{Rgb, RgbImage};
 use oxycut::vision::{
     analyze_batch, segment::segment, Calibration, CalibrationParams, Calibrator, Centroid,
@@ -316,7 +319,10 @@ fn run(args: &Args) -> Result<bool, String> {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match cli::parse::<Args>() {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     match run(&args) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),

@@ -20,6 +20,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{ArgGroup, Parser};
+
+#[path = "common/cli.rs"]
+mod cli;
 use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
 use oxycut::path::CutPath;
@@ -173,28 +176,9 @@ fn run(args: &Args) -> Result<ExitCode, String> {
 }
 
 fn main() -> ExitCode {
-    let args = match Args::try_parse() {
+    let args = match cli::parse::<Args>() {
         Ok(args) => args,
-        Err(e) if !e.use_stderr() => {
-            let _ = e.print(); // --help, --version
-            return ExitCode::SUCCESS;
-        }
-        Err(e) => {
-            // One line naming the argument and the problem, not the whole usage text.
-            let text = e.to_string();
-            let message: Vec<&str> = text
-                .lines()
-                .take_while(|l| !l.starts_with("Usage:"))
-                .map(str::trim)
-                .filter(|l| {
-                    !l.is_empty()
-                        && !l.starts_with("tip:")
-                        && !l.starts_with("For more information")
-                })
-                .collect();
-            eprintln!("{} (see --help)", message.join(" "));
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     run(&args).unwrap_or_else(|e| {
         eprintln!("error: {e}");
