@@ -261,6 +261,17 @@ impl FrameAnalyzer {
         let p = &self.params;
         let centroid = self.calibration.centroid;
 
+        // The intensity first: it streams the window rows from memory several at a time, and the
+        // pool search then finds the rows near the centroid in cache.
+        out.raw_intensity = self.intensity.raw_intensity(
+            frame,
+            &p.thresholds,
+            centroid,
+            p.sigma_x,
+            p.sigma_y,
+            &p.weights,
+        );
+
         out.shape = self
             .search
             .find(frame, p.thresholds.blue, centroid, p.max_distance);
@@ -270,15 +281,6 @@ impl FrameAnalyzer {
             out.contour.extend_from_slice(self.search.contour());
             out.hull.extend_from_slice(self.search.hull());
         }
-
-        out.raw_intensity = self.intensity.raw_intensity(
-            frame,
-            &p.thresholds,
-            centroid,
-            p.sigma_x,
-            p.sigma_y,
-            &p.weights,
-        );
         out.relative_intensity =
             intensity::relative_intensity(out.raw_intensity, self.calibration.baseline);
         out.intensity = intensity::normalized_intensity(out.relative_intensity, p.saturation);
