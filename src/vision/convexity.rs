@@ -19,6 +19,9 @@
 //! allocates a whole-frame `i32` buffer per call and traces every border in the frame; the
 //! reusable [`FrameAnalyzer`](super::FrameAnalyzer) must not allocate per frame. The tests check
 //! this module against imageproc contour for contour.
+//!
+//! [`find_pool`] scans a whole segmented frame; [`PoolSearch`] selects the same pool straight from
+//! the RGB frame, tracing only the blobs that can be within reach of the centroid.
 
 use super::{segment::ClassMap, Centroid, RgbView};
 

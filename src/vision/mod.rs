@@ -2,8 +2,11 @@
 //! combustion state.
 //!
 //! Each step is a pure function in its module ([`segment`], [`convexity`], [`intensity`],
-//! [`calibrate`], [`crate::state`]); [`FrameAnalyzer`] chains them with reused buffers and is the
-//! per-frame entry point of a control loop. [`analyze_frame`] is the same chain in one call.
+//! [`calibrate`], [`crate::state`]); [`analyze_frame`] chains them over the whole frame, the
+//! readable reference. [`FrameAnalyzer`], the per-frame entry point of a control loop, gives the
+//! same results from reused buffers at a cost independent of the frame size: it reads only the
+//! pixels near the flame centroid ([`convexity::PoolSearch`], [`intensity::WindowedIntensity`]).
+//! [`analyze_batch`] runs many recorded frames in parallel.
 
 pub mod calibrate;
 pub mod convexity;
