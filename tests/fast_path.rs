@@ -365,3 +365,48 @@ fn centroid_on_a_diagonal_edge_at_max_distance_zero() {
     let f = analyze_frame(&frame, &params(30.0, 0.0), &cal).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(f.shape.map(|s| s.distance), Some(0.0));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Arbitrary strided buffers, cutoffs, σ, distances and centroids: the analyzer never panics
+    /// and agrees with the full-frame pipeline.
+    #[test]
+    fn arbitrary_strided_buffers_match_the_full_frame_pipeline(
+        (w, h, pad) in (0u32..60, 0u32..50, 0usize..7), seed in any::<u64>(), density in 0u8..4,
+        (tr, tg, tb) in (0..=255u8, 0..=255u8, 0..=255u8),
+        cx in -80.0..140.0f64, cy in -80.0..130.0f64, sigma in 0.05..50.0f64, max_distance in 0.0..100.0f64,
+    ) {
+        let stride = 3 * w as usize + pad;
+        let len = stride * h as usize;
+        // Sparse bright bytes over a dark background, denser with `density`.
+        let mut s = seed | 1;
+        let bytes: Vec<u8> = (0..len)
+            .map(|_| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                if (s >> 60) as u8 <= density * 3 { (s >> 8) as u8 } else { (s >> 16) as u8 / 8 }
+            })
+            .collect();
+        let Ok(view) = RgbView::new(w, h, stride, &bytes) else {
+            return Err(TestCaseError::fail("a valid buffer was rejected"));
+        };
+        let params = VisionParams {
+            thresholds: Thresholds { red: tr, green: tg, blue: tb },
+            sigma_x: sigma,
+            sigma_y: sigma,
+            max_distance,
+            ..VisionParams::default()
+        };
+        let cal = Calibration { centroid: Centroid::new(cx, cy), baseline: 1e-3 };
+        let want = analyze_frame(view, &params, &cal).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let got = FrameAnalyzer::new(params, cal).map_err(|e| TestCaseError::fail(e.to_string()))?.analyze(view);
+        prop_assert_eq!(got.shape, want.shape);
+        prop_assert_eq!(&got.contour, &want.contour);
+        prop_assert_eq!(&got.hull, &want.hull);
+        let bound = window_error_bound(sigma, sigma, params.weights.blue);
+        prop_assert!((got.raw_intensity - want.raw_intensity).abs() <= bound + 1e-12 * want.raw_intensity);
+        prop_assert!(got.state.is_finite() && (0.0..=1.0).contains(&got.state));
+    }
+}
