@@ -144,7 +144,7 @@ fn check(frame: &RgbImage, params: VisionParams, centroid: Centroid) -> Result<(
     let mut analyzer =
         FrameAnalyzer::new(params, cal).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let mut got = PoolFeatures::default();
-    // Twice: the second frame runs on stamps and tables left by the first.
+    // Twice: the second frame runs on the visited map and tables left by the first.
     for _ in 0..2 {
         analyzer.analyze_into(frame, &mut got);
         prop_assert_eq!(got.shape, want.shape);

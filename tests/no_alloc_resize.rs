@@ -1,5 +1,5 @@
-//! `FrameAnalyzer::analyze_into` allocates nothing on smaller frames after a larger one: the visit
-//! stamps are kept for the largest frame seen and the Gaussian tables for the ±6σ window. (Its own
+//! `FrameAnalyzer::analyze_into` allocates nothing on smaller frames after a larger one: the
+//! visited-pixel bitmap keeps the capacity of the largest frame seen and the Gaussian tables for the ±6σ window. (Its own
 //! test binary: the allocation counter is global, so it must not share a process with other
 //! allocating tests.)
 

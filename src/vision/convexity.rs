@@ -434,10 +434,11 @@ impl Ranked {
 /// Every other blob is farther than `max_distance`, so it is no candidate. A blob nested in
 /// another's hole may be traced too; it never wins, as in [`find_pool`].
 ///
-/// Visited pixels carry a per-frame stamp, so nothing is cleared between frames. The stamp
-/// buffer (one `u32` per pixel) is sized by the largest frame seen; the fill stack and point
-/// buffers keep the largest capacity any frame has needed. After that,
-/// [`find`](Self::find) allocates nothing.
+/// Visited pixels are marked in a bitmap (one bit per pixel, zeroed when the frame size
+/// changes); each frame clears only the runs the previous one marked. The bitmap keeps the
+/// capacity of the largest frame seen; the run list, the fill stack and the point buffers keep
+/// the largest capacity any frame has needed. After that, [`find`](Self::find) allocates
+/// nothing.
 ///
 /// ```
 /// use oxycut::vision::{convexity::{find_pool, PoolSearch}, segment::segment, Centroid, RgbView, Thresholds};
@@ -454,9 +455,7 @@ impl Ranked {
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct PoolSearch {
-    /// `stamps[y · width + x] == generation`: visited this frame.
-    stamps: Vec<u32>,
-    generation: u32,
+    visited: Visited,
     stack: Vec<(u32, u32)>,
     current: Vec<Pixel>,
     best: Vec<Pixel>,
@@ -477,16 +476,7 @@ impl PoolSearch {
         max_distance: f64,
     ) -> Option<PoolShape> {
         let (w, h) = frame.dimensions();
-        let pixels = w as usize * h as usize;
-        if self.stamps.len() < pixels {
-            self.stamps.resize(pixels, 0);
-        }
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            // Once every 2^32 frames: old stamps could alias the new generation.
-            self.stamps.fill(0);
-            self.generation = 1;
-        }
+        self.visited.reset((w, h));
         self.best.clear();
         self.hull.clear();
         let mut best: Option<Ranked> = None;
@@ -559,15 +549,12 @@ impl PoolSearch {
         best: &mut Option<Ranked>,
     ) {
         let row = frame.row(y);
-        let start = y as usize * frame.width() as usize;
         let bytes = 3 * columns.start as usize..3 * columns.end as usize;
         let Some(pixels) = row.get(bytes) else {
             return;
         };
         for (x, px) in columns.zip(pixels.chunks_exact(3)) {
-            if px.get(2).is_some_and(|&b| b > cutoff)
-                && self.stamps.get(start + x as usize) != Some(&self.generation)
-            {
+            if px.get(2).is_some_and(|&b| b > cutoff) && !self.visited.get(x, y) {
                 self.seed(frame, cutoff, (x, y), centroid, max_distance, best);
             }
         }
@@ -621,19 +608,17 @@ impl PoolSearch {
         self.best.extend_from_slice(&self.current);
     }
 
-    /// Stamps the 8-connected blue blob of the blue pixel `seed` (scanline fill: whole runs of a
-    /// row at once) and returns its raster-first pixel.
+    /// Marks the 8-connected blue blob of the blue pixel `seed` visited (scanline fill: whole
+    /// runs of a row at once) and returns its raster-first pixel.
     fn fill(&mut self, frame: RgbView<'_>, cutoff: u8, seed: (u32, u32)) -> Pixel {
         let (w, h) = frame.dimensions();
         let width = w as usize;
-        let generation = self.generation;
         let mut first = (seed.1, seed.0);
         self.stack.clear();
         self.stack.push(seed);
         while let Some((x, y)) = self.stack.pop() {
             let row = frame.row(y);
-            let start = y as usize * width;
-            if self.stamps.get(start + x as usize) == Some(&generation) {
+            if self.visited.get(x, y) {
                 continue; // pushed twice, filled already
             }
             // The run of blue pixels through (x, y); x itself is blue.
@@ -644,26 +629,23 @@ impl PoolSearch {
             while right + 1 < width && super::frame::blue_above(row, right + 1, cutoff) {
                 right += 1;
             }
-            if let Some(run) = self.stamps.get_mut(start + left..=start + right) {
-                run.fill(generation);
-            }
+            self.visited.mark(y, left as u32, right as u32);
             first = first.min((y, left as u32));
             // 8-connected: runs in the rows above and below touching left − 1 ..= right + 1.
-            // Runs are stamped whole, so a run's first pixel tells whether it was filled.
+            // Runs are marked whole, so a run's first pixel tells whether it was filled.
             let (lo, hi) = (left.saturating_sub(1), (right + 1).min(width - 1));
             for ny in [y.wrapping_sub(1), y + 1] {
                 if ny >= h {
                     continue; // also y − 1 wrapped past row 0
                 }
                 let nrow = frame.row(ny);
-                let nstart = ny as usize * width;
                 let mut nx = lo;
                 while nx <= hi {
                     if !super::frame::blue_above(nrow, nx, cutoff) {
                         nx += 1;
                         continue;
                     }
-                    if self.stamps.get(nstart + nx) != Some(&generation) {
+                    if !self.visited.get(nx as u32, ny) {
                         self.stack.push((nx as u32, ny));
                     }
                     while nx <= hi && super::frame::blue_above(nrow, nx, cutoff) {
@@ -673,6 +655,69 @@ impl PoolSearch {
             }
         }
         Pixel::new(first.1 as i32, first.0 as i32)
+    }
+}
+
+/// Pixels visited in the current frame, one bit each (a 1080p frame: 260 KB, so the rows near the
+/// pool share cache lines and pages). Only whole runs are marked, and each is recorded, so the next
+/// frame clears exactly those instead of the whole map.
+#[derive(Debug, Clone, Default)]
+struct Visited {
+    bits: Vec<u64>,
+    words_per_row: usize,
+    size: (u32, u32),
+    /// Runs `(row, first, last)` marked since the last reset.
+    runs: Vec<(u32, u32, u32)>,
+}
+
+impl Visited {
+    /// Nothing visited, for a frame of `size`: a new size zeroes the map (reusing its allocation
+    /// when large enough); the same size clears the runs of the last frame.
+    fn reset(&mut self, size: (u32, u32)) {
+        if self.size == size {
+            // Taken out and put back, so the buffer (and its capacity) is kept.
+            let runs = std::mem::take(&mut self.runs);
+            for &(y, first, last) in &runs {
+                self.apply(y, first, last, false);
+            }
+            self.runs = runs;
+        } else {
+            self.size = size;
+            self.words_per_row = (size.0 as usize).div_ceil(64);
+            self.bits.clear();
+            self.bits.resize(self.words_per_row * size.1 as usize, 0);
+        }
+        self.runs.clear();
+    }
+
+    /// Whether (`x`, `y`) is marked; `false` outside the frame.
+    #[inline]
+    fn get(&self, x: u32, y: u32) -> bool {
+        let word = y as usize * self.words_per_row + x as usize / 64;
+        x < self.size.0 && self.bits.get(word).is_some_and(|w| w >> (x % 64) & 1 == 1)
+    }
+
+    /// Marks the run `first ..= last` of row `y`.
+    fn mark(&mut self, y: u32, first: u32, last: u32) {
+        self.apply(y, first, last, true);
+        self.runs.push((y, first, last));
+    }
+
+    fn apply(&mut self, y: u32, first: u32, last: u32, on: bool) {
+        let row = y as usize * self.words_per_row;
+        let (a, b) = (first as usize, last as usize);
+        for k in a / 64..=b / 64 {
+            let lo = if k == a / 64 { a % 64 } else { 0 };
+            let hi = if k == b / 64 { b % 64 } else { 63 };
+            let mask = (u64::MAX >> (63 - (hi - lo))) << lo;
+            if let Some(word) = self.bits.get_mut(row + k) {
+                if on {
+                    *word |= mask;
+                } else {
+                    *word &= !mask;
+                }
+            }
+        }
     }
 }
 
@@ -886,6 +931,37 @@ mod tests {
         convex_hull_into(&line, &mut s, &mut h);
         assert_eq!(h, vec![Pixel::new(0, 0), Pixel::new(2, 2)]);
         assert_eq!(contour_area(&h), 0.0);
+    }
+
+    #[test]
+    fn visited_runs_mark_and_clear_exactly() {
+        let mut v = Visited::default();
+        let (w, h) = (200u32, 3u32);
+        v.reset((w, h));
+        let runs = [
+            (0, 0, 0),
+            (0, 63, 64),
+            (1, 5, 190),
+            (2, 64, 127),
+            (2, 128, 199),
+            (1, 199, 199),
+        ];
+        for &(y, a, b) in &runs {
+            v.mark(y, a, b);
+        }
+        for y in 0..h {
+            for x in 0..w + 70 {
+                let want = runs
+                    .iter()
+                    .any(|&(ry, a, b)| ry == y && (a..=b).contains(&x));
+                assert_eq!(v.get(x, y), want, "({x}, {y})");
+            }
+        }
+        v.reset((w, h));
+        assert!(v.bits.iter().all(|&word| word == 0));
+        v.mark(2, 10, 20);
+        v.reset((50, 50)); // a new size starts empty too
+        assert!(!v.get(10, 2) && !v.get(15, 2));
     }
 
     #[test]

@@ -215,11 +215,12 @@ impl PoolFeatures {
 ///
 /// # Allocation
 /// After warm-up, [`analyze_into`](Self::analyze_into) allocates nothing
-/// (`tests/no_alloc.rs` counts): the first frame of a size sizes the per-pixel visit stamps (one
-/// `u32` per pixel, kept for the largest frame seen) and the Gaussian tables (rebuilt only when
-/// the frame size changes); the fill stack and the point buffers (here and in `out`) keep the
-/// largest capacity any frame has needed, so only a frame needing more than every frame before
-/// (a longer pool outline, a larger blob to fill) grows one, once.
+/// (`tests/no_alloc.rs`, `tests/no_alloc_resize.rs` count): the first frame of a size sizes the
+/// visited-pixel bitmap (one bit per pixel, its capacity kept for the largest frame seen) and
+/// the Gaussian tables (rebuilt when the frame size changes, into the same capacity when the
+/// window is no longer); the fill stack, the run list and the point buffers (here and in `out`)
+/// keep the largest capacity any frame has needed, so only a frame needing more than every frame
+/// before (a longer pool outline, a larger blob to fill) grows one, once.
 ///
 /// # Thread safety
 /// `FrameAnalyzer` is `Send` and `Sync`; it needs `&mut self` per frame, so use one per thread
