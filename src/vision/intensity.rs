@@ -325,8 +325,16 @@ pub(crate) fn raw_intensity_with_tables(
     combine_rows(rows, gy)
 }
 
-/// The pixels `k` with `|k − center| ≤ k·σ` (and a pixel more on each side), clipped to
-/// `0..len`: `floor(center − kσ) ..= ceil(center + kσ)`.
+/// The window of [`WindowedIntensity`] along one axis: every pixel `p` with
+/// `|p − center| ≤ k·σ` (k = [`WINDOW_SIGMAS`]), and a pixel more on each side,
+/// `floor(center − kσ) ..= ceil(center + kσ)`, clipped to `0..len`.
+///
+/// ```
+/// use oxycut::vision::intensity::window_range;
+/// assert_eq!(window_range(320.5, 30.0, 1920), 140..502);
+/// assert_eq!(window_range(10.0, 30.0, 640), 0..191);
+/// assert_eq!(window_range(-500.0, 30.0, 640), 0..0); // far off the frame: nothing
+/// ```
 pub fn window_range(center: f64, sigma: f64, len: u32) -> Range<u32> {
     let reach = WINDOW_SIGMAS * sigma;
     let len_f = f64::from(len);
