@@ -2,8 +2,11 @@
 //! combustion state.
 //!
 //! Each step is a pure function in its module ([`segment`], [`convexity`], [`intensity`],
-//! [`calibrate`], [`crate::state`]); [`FrameAnalyzer`] chains them with reused buffers and is the
-//! per-frame entry point of a control loop. [`analyze_frame`] is the same chain in one call.
+//! [`calibrate`], [`crate::state`]); [`analyze_frame`] chains them over the whole frame, the
+//! readable reference. [`FrameAnalyzer`], the per-frame entry point of a control loop, gives the
+//! same results from reused buffers at a cost independent of the frame size: it reads only the
+//! pixels near the flame centroid ([`convexity::PoolSearch`], [`intensity::WindowedIntensity`]).
+//! [`analyze_batch`] runs many recorded frames in parallel.
 
 pub mod calibrate;
 pub mod convexity;
@@ -231,11 +234,12 @@ impl PoolFeatures {
 ///
 /// # Allocation
 /// After warm-up, [`analyze_into`](Self::analyze_into) allocates nothing
-/// (`tests/no_alloc.rs` counts): the first frame of a size sizes the per-pixel visit stamps (one
-/// `u32` per pixel, kept for the largest frame seen) and the Gaussian tables (rebuilt only when
-/// the frame size changes); the fill stack and the point buffers (here and in `out`) keep the
-/// largest capacity any frame has needed, so only a frame needing more than every frame before
-/// (a longer pool outline, a larger blob to fill) grows one, once.
+/// (`tests/no_alloc.rs`, `tests/no_alloc_resize.rs` count): the first frame of a size sizes the
+/// visited-pixel bitmap (one bit per pixel, its capacity kept for the largest frame seen) and
+/// the Gaussian tables (rebuilt when the frame size changes, into the same capacity when the
+/// window is no longer); the fill stack, the run list and the point buffers (here and in `out`)
+/// keep the largest capacity any frame has needed, so only a frame needing more than every frame
+/// before (a longer pool outline, a larger blob to fill) grows one, once.
 ///
 /// # Thread safety
 /// `FrameAnalyzer` is `Send` and `Sync`; it needs `&mut self` per frame, so use one per thread
@@ -280,6 +284,17 @@ impl FrameAnalyzer {
         let p = &self.params;
         let centroid = self.calibration.centroid;
 
+        // The intensity first: it streams the window rows from memory several at a time, and the
+        // pool search then finds the rows near the centroid in cache.
+        out.raw_intensity = self.intensity.raw_intensity(
+            frame,
+            &p.thresholds,
+            centroid,
+            p.sigma_x,
+            p.sigma_y,
+            &p.weights,
+        );
+
         out.shape = self
             .search
             .find(frame, p.thresholds.blue, centroid, p.max_distance);
@@ -289,15 +304,6 @@ impl FrameAnalyzer {
             out.contour.extend_from_slice(self.search.contour());
             out.hull.extend_from_slice(self.search.hull());
         }
-
-        out.raw_intensity = self.intensity.raw_intensity(
-            frame,
-            &p.thresholds,
-            centroid,
-            p.sigma_x,
-            p.sigma_y,
-            &p.weights,
-        );
         out.relative_intensity =
             intensity::relative_intensity(out.raw_intensity, self.calibration.baseline);
         out.intensity = intensity::normalized_intensity(out.relative_intensity, p.saturation);
