@@ -7,7 +7,7 @@
 //! Standard output: `frame,pool,contour_area,hull_area,convexity,raw_intensity,intensity,state`,
 //! one row per readable frame (fields that do not apply are empty; floats at full precision).
 //! An unreadable frame is reported on stderr and skipped; the exit code is then 1. Frames are
-//! decoded and analysed in parallel (rayon), in batches of 64, and written in input order.
+//! decoded and analysed in parallel (rayon), in batches of 16, and written in input order.
 //! `--bench N` times the per-frame pipeline over the decoded frames and prints
 //! `bench: <median> ns/frame (<frames> frames, <N> rounds)` to stderr.
 
@@ -128,8 +128,8 @@ impl Args {
 }
 
 /// Frames decoded and analysed together: enough to keep every core busy, few enough that hours
-/// of footage never sit in memory at once.
-const BATCH: usize = 64;
+/// of footage never sit in memory at once (16 decoded 1080p frames are about 100 MB).
+const BATCH: usize = 16;
 
 /// Decodes any image the `image` crate reads into RGB8.
 fn load(path: &Path) -> Result<RgbImage, String> {
@@ -299,8 +299,10 @@ fn run(args: &Args) -> Result<bool, String> {
             };
             writeln!(out, "{}", csv_row(path, f, with_baseline)).map_err(io)?;
             if let Some(dir) = &args.overlay {
-                let name = path.file_stem().unwrap_or(path.as_os_str());
-                let target = dir.join(name).with_extension("png");
+                // `<stem>.png`, appended rather than set: stems may contain dots (`d_59.25_in`).
+                let mut name = path.file_stem().unwrap_or(path.as_os_str()).to_os_string();
+                name.push(".png");
+                let target = dir.join(name);
                 if let Err(e) = overlay(&params, cal.centroid, &frame, f).save(&target) {
                     eprintln!("error: {}: {e}", target.display());
                     all_ok = false;
