@@ -8,6 +8,8 @@ pub mod hardware;
 pub mod path;
 pub mod replay;
 pub mod session;
+#[cfg(feature = "sim")]
+pub mod sim;
 pub mod state;
 pub mod synthetic;
 pub mod telemetry;

@@ -148,6 +148,12 @@ pub enum SessionError {
     /// Preheat parameters.
     #[error(transparent)]
     Preheat(#[from] PreheatError),
+    /// A constant control speed that is negative or not finite.
+    #[error("invalid constant speed {speed} m/s: must be finite and >= 0")]
+    ConstantSpeed {
+        /// The rejected speed, m/s.
+        speed: f64,
+    },
     /// Supervisor parameters.
     #[error("invalid supervisor parameter `{field}` = {value}: {reason}")]
     Supervisor {
@@ -288,6 +294,9 @@ pub struct CuttingSession {
     acceleration: Option<f64>,
     /// Whether `features` holds a frame's analysis (false during calibration).
     analyzed: bool,
+    /// A fixed control-phase speed replacing the controller's output (m/s), for open-loop
+    /// comparison runs (paper §7 "slow" and "fast" cuts).
+    constant_speed: Option<f64>,
 }
 
 impl CuttingSession {
@@ -338,7 +347,44 @@ impl CuttingSession {
             pool_lost_since: None,
             acceleration: None,
             analyzed: false,
+            constant_speed: None,
         })
+    }
+
+    /// The same session, but during control the torch moves at the fixed `speed` (m/s) instead
+    /// of the controller's output: the paper's constant-speed comparison cuts (§7: 0.2 cm/s
+    /// "slow", 3.2 cm/s "fast"). Calibration, conditioning and the supervisor are unchanged; the
+    /// controller still sees every frame, but its output is not applied, and telemetry records the
+    /// constant speed with no acceleration.
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use oxycut::{path::CutPath, session::{CuttingSession, SessionParams}};
+    /// let path = CutPath::straight(Point3::origin(), Point3::new(0.05, 0.0, 0.0))?;
+    /// let slow = CuttingSession::new(SessionParams::default(), path)?.with_constant_speed(0.002)?;
+    /// assert_eq!(slow.constant_speed(), Some(0.002));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SessionError::ConstantSpeed`] unless `speed` is finite and ≥ 0.
+    pub fn with_constant_speed(mut self, speed: f64) -> Result<Self, SessionError> {
+        if !(speed.is_finite() && speed >= 0.0) {
+            return Err(SessionError::ConstantSpeed { speed });
+        }
+        self.constant_speed = Some(speed);
+        Ok(self)
+    }
+
+    /// The fixed control-phase speed set by [`with_constant_speed`](Self::with_constant_speed).
+    pub fn constant_speed(&self) -> Option<f64> {
+        self.constant_speed
+    }
+
+    /// The speed commanded during control: the constant speed if set, else the controller's.
+    fn control_speed(&self) -> f64 {
+        self.constant_speed
+            .unwrap_or_else(|| self.controller.velocity())
     }
 
     /// The current phase.
@@ -584,7 +630,7 @@ impl CuttingSession {
     fn control(&mut self, frame: Frame<'_>, dt: f64) -> Result<(), Fault> {
         let t = frame.timestamp;
         // The torch moved at the previous command's speed since the last frame.
-        self.position += self.controller.velocity() * dt;
+        self.position += self.control_speed() * dt;
         self.analyze(frame)?;
         let s = self.features.state;
         let sup = self.params.supervisor;
@@ -602,7 +648,10 @@ impl CuttingSession {
         let command = self.controller.update(s, t).map_err(|_| Fault::NonFinite {
             what: "controller input",
         })?;
-        self.acceleration = Some(command.acceleration);
+        self.acceleration = self
+            .constant_speed
+            .is_none()
+            .then_some(command.acceleration);
         if !self.position.is_finite() {
             return Err(Fault::NonFinite { what: "position" });
         }
@@ -651,7 +700,7 @@ impl CuttingSession {
     /// phase (a transition takes effect from the next frame); `phase` is the phase after it.
     fn output(&self, t: f64, processed_in: Phase) -> Output {
         let (oxygen, speed, acceleration) = match processed_in {
-            Phase::Control => (true, self.controller.velocity(), self.acceleration),
+            Phase::Control => (true, self.control_speed(), self.acceleration),
             _ => (false, 0.0, None),
         };
         let mut sample = self.sample(t, speed, acceleration);

@@ -533,3 +533,29 @@ fn csv_telemetry_holds_every_sample_up_to_an_abort() -> Result<(), Box<dyn std::
     std::fs::remove_dir_all(&dir)?;
     Ok(())
 }
+
+#[test]
+fn constant_speed_replaces_the_controller_and_keeps_the_supervisor() {
+    // 1 mm at 1.5 cm/s: the path ends after 2–3 control frames, whatever the pool says.
+    let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(0.001))
+        .and_then(|s| s.with_constant_speed(0.015))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut camera = ScriptedCamera::new(script(20));
+    let mut torch = RecordingTorch::default();
+    let mut samples = Vec::new();
+    let reason = session.run(&mut camera, &mut torch, &mut samples);
+    assert_eq!(reason, StopReason::PathComplete);
+    let control: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.phase == Phase::Control)
+        .collect();
+    assert!(!control.is_empty());
+    assert!(control
+        .iter()
+        .all(|s| s.velocity == 0.015 && s.acceleration.is_none()));
+    assert!(
+        CuttingSession::new(params(Conditioning::Frames(2)), path(0.001))
+            .and_then(|s| s.with_constant_speed(-1.0))
+            .is_err()
+    );
+}

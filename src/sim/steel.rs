@@ -1,0 +1,240 @@
+//! Mild-steel properties (EN 1993-1-2 §3.4) and the enthalpy tables the explicit thermal model
+//! uses to go between specific enthalpy and temperature.
+
+use super::SimError;
+
+/// Density of steel, kg/m³ (EN 1993-1-2 §3.2.2), constant with temperature.
+pub const DENSITY: f64 = 7850.0;
+
+/// Solidus of mild steel, °C (handbooks: mild steel melts ≈1450–1520 °C).
+pub const SOLIDUS: f64 = 1480.0;
+
+/// Liquidus of mild steel, °C (handbooks, as [`SOLIDUS`]).
+pub const LIQUIDUS: f64 = 1520.0;
+
+/// Latent heat of fusion of iron, J/kg (13.8 kJ/mol / 55.85 g/mol; thermochemistry tables).
+pub const LATENT_HEAT: f64 = 2.47e5;
+
+/// Highest temperature the tables cover, °C; hotter cells are clamped to it.
+pub const T_MAX: f64 = 3000.0;
+
+/// Thermal properties of the plate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Properties {
+    /// EN 1993-1-2 §3.4.1: `k = 54 − 0.0333·T` W/m·K below 800 °C, 27.3 above; `c(T)` with its
+    /// peak at 735 °C, 650 J/kg·K above 900 °C; plus the latent heat of fusion spread over
+    /// [`SOLIDUS`]–[`LIQUIDUS`].
+    En1993,
+    /// Constant properties (for closed-form checks such as Rosenthal's solution).
+    Constant {
+        /// `k`, W/m·K, finite and > 0.
+        conductivity: f64,
+        /// `c`, J/kg·K, finite and > 0.
+        specific_heat: f64,
+    },
+}
+
+impl Default for Properties {
+    /// [`Properties::En1993`].
+    fn default() -> Self {
+        Properties::En1993
+    }
+}
+
+/// Conductivity of carbon steel at `t` °C, W/m·K (EN 1993-1-2 §3.4.1.3).
+///
+/// ```
+/// use oxycut::sim::steel::en1993_conductivity;
+/// assert_eq!(en1993_conductivity(20.0), 54.0 - 0.0333 * 20.0);
+/// assert_eq!(en1993_conductivity(1000.0), 27.3);
+/// ```
+pub fn en1993_conductivity(t: f64) -> f64 {
+    if t < 800.0 {
+        54.0 - 0.0333 * t.max(20.0)
+    } else {
+        27.3
+    }
+}
+
+/// Specific heat of carbon steel at `t` °C, J/kg·K (EN 1993-1-2 §3.4.1.2), held at 650 above
+/// 1200 °C, without latent heat.
+///
+/// ```
+/// use oxycut::sim::steel::en1993_specific_heat;
+/// assert!((en1993_specific_heat(20.0) - 439.8).abs() < 0.1);
+/// assert!(en1993_specific_heat(735.0) > 5000.0); // the magnetic transition peak
+/// assert_eq!(en1993_specific_heat(1000.0), 650.0);
+/// ```
+pub fn en1993_specific_heat(t: f64) -> f64 {
+    let t = t.max(20.0);
+    if t < 600.0 {
+        425.0 + 7.73e-1 * t - 1.69e-3 * t * t + 2.22e-6 * t * t * t
+    } else if t < 735.0 {
+        666.0 + 13002.0 / (738.0 - t)
+    } else if t < 900.0 {
+        545.0 + 17820.0 / (t - 731.0)
+    } else {
+        650.0
+    }
+}
+
+/// Enthalpy and conductivity tables over temperature (1 K steps from 0 °C to [`T_MAX`]) and the
+/// inverse temperature-of-enthalpy table (uniform in enthalpy).
+#[derive(Debug, Clone)]
+pub struct SteelTables {
+    /// `e(T)`, J/kg relative to 0 °C, at 1 K steps.
+    enthalpy: Vec<f64>,
+    /// `k(T)`, W/m·K, at 1 K steps.
+    conductivity: Vec<f64>,
+    /// `T(e)` at uniform enthalpy steps of `e_step`.
+    temperature: Vec<f64>,
+    e_step: f64,
+    /// Largest `k/(ρc)` over the table, m²/s (the stability limit's α).
+    alpha_max: f64,
+}
+
+impl SteelTables {
+    /// Builds the tables for `properties` (EN 1993-1-2 or constant).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a non-positive constant property.
+    pub fn new(properties: Properties) -> Result<Self, SimError> {
+        let (k_of, c_of): (Property, Property) = match properties {
+            Properties::En1993 => (
+                Box::new(en1993_conductivity),
+                Box::new(|t| {
+                    let latent = if (SOLIDUS..LIQUIDUS).contains(&t) {
+                        LATENT_HEAT / (LIQUIDUS - SOLIDUS)
+                    } else {
+                        0.0
+                    };
+                    en1993_specific_heat(t) + latent
+                }),
+            ),
+            Properties::Constant {
+                conductivity,
+                specific_heat,
+            } => {
+                super::positive("properties.conductivity", conductivity)?;
+                super::positive("properties.specific_heat", specific_heat)?;
+                (
+                    Box::new(move |_| conductivity),
+                    Box::new(move |_| specific_heat),
+                )
+            }
+        };
+        let n = T_MAX as usize + 1;
+        let mut enthalpy = Vec::with_capacity(n);
+        let mut conductivity = Vec::with_capacity(n);
+        let mut e = 0.0;
+        let mut alpha_max: f64 = 0.0;
+        for i in 0..n {
+            let t = i as f64;
+            if i > 0 {
+                // Midpoint rule over [t − 1, t].
+                e += c_of(t - 0.5);
+            }
+            enthalpy.push(e);
+            let k = k_of(t);
+            conductivity.push(k);
+            alpha_max = alpha_max.max(k / (DENSITY * c_of(t)));
+        }
+        // Inverse table: e is strictly increasing (c > 0), so T(e) is well defined.
+        let e_max = e;
+        let steps = 20_000usize;
+        let e_step = e_max / steps as f64;
+        let mut temperature = Vec::with_capacity(steps + 1);
+        let mut j = 0usize;
+        for s in 0..=steps {
+            let target = s as f64 * e_step;
+            while j + 2 < n && enthalpy.get(j + 1).is_some_and(|&v| v < target) {
+                j += 1;
+            }
+            let (e0, e1) = (
+                enthalpy.get(j).copied().unwrap_or(0.0),
+                enthalpy.get(j + 1).copied().unwrap_or(e_max),
+            );
+            let f = if e1 > e0 {
+                ((target - e0) / (e1 - e0)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            temperature.push(j as f64 + f);
+        }
+        Ok(Self {
+            enthalpy,
+            conductivity,
+            temperature,
+            e_step,
+            alpha_max,
+        })
+    }
+
+    /// Specific enthalpy at `t` °C, J/kg (linear between 1 K nodes; clamped to [0, `T_MAX`]).
+    pub fn enthalpy(&self, t: f64) -> f64 {
+        lerp_table(&self.enthalpy, t.clamp(0.0, T_MAX))
+    }
+
+    /// Temperature at specific enthalpy `e`, °C (linear between nodes; clamped to the table).
+    pub fn temperature(&self, e: f64) -> f64 {
+        lerp_table(&self.temperature, (e / self.e_step).max(0.0))
+    }
+
+    /// Conductivity at `t` °C, W/m·K.
+    pub fn conductivity(&self, t: f64) -> f64 {
+        lerp_table(&self.conductivity, t.clamp(0.0, T_MAX))
+    }
+
+    /// The largest diffusivity `k/(ρc)` over the table, m²/s.
+    pub fn alpha_max(&self) -> f64 {
+        self.alpha_max
+    }
+}
+
+/// A property as a function of temperature.
+type Property = Box<dyn Fn(f64) -> f64>;
+
+/// Linear interpolation in a table sampled at integer positions; clamps outside.
+fn lerp_table(table: &[f64], x: f64) -> f64 {
+    let last = table.len().saturating_sub(1);
+    let i = (x.floor().max(0.0) as usize).min(last);
+    let f = (x - i as f64).clamp(0.0, 1.0);
+    match (table.get(i), table.get(i + 1)) {
+        (Some(&a), Some(&b)) => a + (b - a) * f,
+        (Some(&a), None) => a,
+        _ => 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_invert_each_other() -> Result<(), SimError> {
+        let tables = SteelTables::new(Properties::En1993)?;
+        for t in [20.0, 300.5, 734.0, 736.0, 900.0, 1490.0, 1600.0, 2500.0] {
+            let back = tables.temperature(tables.enthalpy(t));
+            assert!((back - t).abs() < 0.05, "{t} -> {back}");
+        }
+        // Diffusivity is largest when cold: 54/(7850·440) ≈ 1.56e-5 m²/s.
+        assert!((tables.alpha_max() - 1.56e-5).abs() < 0.02e-5);
+        Ok(())
+    }
+
+    #[test]
+    fn constant_properties_are_linear() -> Result<(), SimError> {
+        let tables = SteelTables::new(Properties::Constant {
+            conductivity: 30.0,
+            specific_heat: 600.0,
+        })?;
+        assert!((tables.enthalpy(100.0) - 60_000.0).abs() < 1e-6);
+        assert!((tables.temperature(60_000.0) - 100.0).abs() < 1e-6);
+        assert!(SteelTables::new(Properties::Constant {
+            conductivity: 0.0,
+            specific_heat: 600.0
+        })
+        .is_err());
+        Ok(())
+    }
+}

@@ -1,0 +1,576 @@
+//! Transient 2.5-D thermal model of the plate (`notes/simulator-physics.md`, "Transient
+//! alternative"): explicit finite volumes of `ρ ∂e/∂t = ∇·(k∇T) + Q̇` on a grid of
+//! `nx × ny` square cells (`dx = dy`) and `nz` layers through the thickness, with the specific
+//! enthalpy `e` as the state (so the EN 1993-1-2 specific-heat peak and the latent heat are
+//! exact), face conductivities as harmonic means (fluxes are antisymmetric: conduction conserves
+//! enthalpy to rounding), the preheat flame as a Gaussian flux on the top surface and
+//! convection + radiation from the top and bottom faces.
+//!
+//! Cells removed by the cut are *open*: they take no part in conduction, receive no flame heat
+//! (it passes through the kerf) and lose nothing. Plate edges are insulated.
+//!
+//! Coordinates: `x` along the plate (the cut runs along +x), `y` across it with `y = 0` on the
+//! centre row, `z` down from the top surface (layer 0).
+
+use super::{
+    non_negative, positive,
+    steel::{Properties, SteelTables, DENSITY, T_MAX},
+    SimError,
+};
+
+/// Stefan–Boltzmann constant, W/m²·K⁴ (CODATA).
+pub const STEFAN_BOLTZMANN: f64 = 5.670_374_419e-8;
+
+/// The plate and its surroundings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlateParams {
+    /// `d`, thickness, m (default 0.25 in = 6.35 mm; the paper's plates are 0.250, 0.375,
+    /// 0.500 in). Finite and > 0.
+    pub thickness: f64,
+    /// Plate length along x, m (default 0.1). Finite and > 0.
+    pub length: f64,
+    /// Plate width across y, m (default 0.03). Finite and > 0.
+    pub width: f64,
+    /// `dx = dy`, cell size, m (default 0.5 mm: a third of the ≈1.5 mm kerf). Finite and > 0.
+    pub cell: f64,
+    /// `nz`, layers through the thickness, ≥ 1 (default 4).
+    pub layers: usize,
+    /// Initial plate temperature, °C (default 20).
+    pub initial_temperature: f64,
+    /// Ambient temperature for losses, °C (default 20).
+    pub ambient: f64,
+    /// Convection coefficient on both faces, W/m²·K (default 10: natural convection, assumed).
+    pub convection: f64,
+    /// Surface emissivity (default 0.8: oxidised steel 0.74–0.89, FLIR/Raytek tables), in [0, 1].
+    pub emissivity: f64,
+    /// Conductivity and specific heat (default EN 1993-1-2).
+    pub properties: Properties,
+}
+
+impl Default for PlateParams {
+    fn default() -> Self {
+        Self {
+            thickness: 0.25 * 0.0254,
+            length: 0.1,
+            width: 0.03,
+            cell: 0.5e-3,
+            layers: 4,
+            initial_temperature: 20.0,
+            ambient: 20.0,
+            convection: 10.0,
+            emissivity: 0.8,
+            properties: Properties::En1993,
+        }
+    }
+}
+
+impl PlateParams {
+    /// Checks every field against its documented range.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming the field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        positive("thickness", self.thickness)?;
+        positive("length", self.length)?;
+        positive("width", self.width)?;
+        positive("cell", self.cell)?;
+        if self.layers == 0 {
+            return Err(SimError::InvalidParameter {
+                field: "layers",
+                value: 0.0,
+                reason: "must be >= 1",
+            });
+        }
+        for (field, v) in [
+            ("initial_temperature", self.initial_temperature),
+            ("ambient", self.ambient),
+        ] {
+            if !(v.is_finite() && (0.0..T_MAX).contains(&v)) {
+                return Err(SimError::InvalidParameter {
+                    field,
+                    value: v,
+                    reason: "must be in [0, 3000) °C",
+                });
+            }
+        }
+        non_negative("convection", self.convection)?;
+        if !(0.0..=1.0).contains(&self.emissivity) {
+            return Err(SimError::InvalidParameter {
+                field: "emissivity",
+                value: self.emissivity,
+                reason: "must be in [0, 1]",
+            });
+        }
+        let cells = (self.length / self.cell) * (self.width / self.cell) * self.layers as f64;
+        if cells > 5.0e7 {
+            return Err(SimError::InvalidParameter {
+                field: "cell",
+                value: self.cell,
+                reason: "grid larger than 5e7 cells",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The preheat flame: a Gaussian surface flux `q(r) = P/(2πσ²)·exp(−r²/2σ²)`
+/// (`notes/simulator-physics.md`, "Transient alternative").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flame {
+    /// Centre along x, m.
+    pub x: f64,
+    /// Centre across y, m.
+    pub y: f64,
+    /// `ηP`, net power into the plate, W.
+    pub power: f64,
+    /// `σ`, m.
+    pub sigma: f64,
+}
+
+/// The plate's temperature field and which cells the cut has removed.
+#[derive(Debug, Clone)]
+pub struct Plate {
+    params: PlateParams,
+    tables: SteelTables,
+    nx: usize,
+    ny: usize,
+    nz: usize,
+    dz: f64,
+    e: Vec<f64>,
+    temp: Vec<f64>,
+    cond: Vec<f64>,
+    open: Vec<bool>,
+    rate: Vec<f64>,
+    time: f64,
+}
+
+impl Plate {
+    /// A plate at its initial temperature.
+    ///
+    /// ```
+    /// use oxycut::sim::thermal::{Plate, PlateParams};
+    /// let plate = Plate::new(PlateParams { length: 0.02, width: 0.01, ..PlateParams::default() })?;
+    /// assert_eq!(plate.dims(), (40, 21, 4)); // ny is odd so that a row lies on y = 0
+    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for parameters out of range.
+    pub fn new(params: PlateParams) -> Result<Self, SimError> {
+        params.validate()?;
+        let tables = SteelTables::new(params.properties)?;
+        let nx = ((params.length / params.cell).round() as usize).max(1);
+        let ny = ((params.width / params.cell).round() as usize).max(1) | 1;
+        let nz = params.layers;
+        let n = nx * ny * nz;
+        let e0 = tables.enthalpy(params.initial_temperature);
+        let t0 = tables.temperature(e0);
+        let k0 = tables.conductivity(t0);
+        Ok(Self {
+            dz: params.thickness / nz as f64,
+            params,
+            tables,
+            nx,
+            ny,
+            nz,
+            e: vec![e0; n],
+            temp: vec![t0; n],
+            cond: vec![k0; n],
+            open: vec![false; n],
+            rate: vec![0.0; n],
+            time: 0.0,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PlateParams {
+        &self.params
+    }
+
+    /// `(nx, ny, nz)`.
+    pub fn dims(&self) -> (usize, usize, usize) {
+        (self.nx, self.ny, self.nz)
+    }
+
+    /// Layer thickness `dz = d/nz`, m.
+    pub fn dz(&self) -> f64 {
+        self.dz
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The enthalpy tables.
+    pub fn tables(&self) -> &SteelTables {
+        &self.tables
+    }
+
+    /// Flat index of cell `(ix, iy, iz)`, if inside the grid.
+    pub fn index(&self, ix: usize, iy: usize, iz: usize) -> Option<usize> {
+        (ix < self.nx && iy < self.ny && iz < self.nz).then(|| (iz * self.ny + iy) * self.nx + ix)
+    }
+
+    /// Centre of column `(ix, iy)`, m (x from the plate's left edge, y from the centre row).
+    pub fn cell_center(&self, ix: usize, iy: usize) -> (f64, f64) {
+        let h = self.params.cell;
+        (
+            (ix as f64 + 0.5) * h,
+            (iy as f64 - (self.ny / 2) as f64) * h,
+        )
+    }
+
+    /// The column containing plate point `(x, y)` (m), if on the plate.
+    pub fn column_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        let h = self.params.cell;
+        let fx = (x / h).floor();
+        let fy = (y / h + 0.5).floor() + (self.ny / 2) as f64;
+        if fx < 0.0 || fy < 0.0 || fx >= self.nx as f64 || fy >= self.ny as f64 {
+            return None;
+        }
+        Some((fx as usize, fy as usize))
+    }
+
+    /// The centre row index (`y = 0`).
+    pub fn center_row(&self) -> usize {
+        self.ny / 2
+    }
+
+    /// Temperature of a cell, °C (`None` outside the grid).
+    pub fn temperature(&self, ix: usize, iy: usize, iz: usize) -> Option<f64> {
+        self.index(ix, iy, iz)
+            .and_then(|i| self.temp.get(i).copied())
+    }
+
+    /// Temperature of cell `i`, °C.
+    pub fn temperature_at(&self, i: usize) -> f64 {
+        self.temp.get(i).copied().unwrap_or(self.params.ambient)
+    }
+
+    /// All cell temperatures, °C, indexed by [`index`](Self::index).
+    pub fn temperatures(&self) -> &[f64] {
+        &self.temp
+    }
+
+    /// Temperature of the topmost remaining cell of a column, °C (`None` if the column is cut
+    /// through or outside the grid).
+    pub fn surface_temperature(&self, ix: usize, iy: usize) -> Option<f64> {
+        (0..self.nz)
+            .filter_map(|iz| self.index(ix, iy, iz))
+            .find(|&i| !self.is_open(i))
+            .map(|i| self.temperature_at(i))
+    }
+
+    /// Mean temperature of the remaining cells of a column, °C (`None` if cut through).
+    pub fn column_mean_temperature(&self, ix: usize, iy: usize) -> Option<f64> {
+        let mut sum = 0.0;
+        let mut n = 0usize;
+        for i in (0..self.nz).filter_map(|iz| self.index(ix, iy, iz)) {
+            if !self.is_open(i) {
+                sum += self.temperature_at(i);
+                n += 1;
+            }
+        }
+        (n > 0).then(|| sum / n as f64)
+    }
+
+    /// Whether cell `i` has been removed.
+    pub fn is_open(&self, i: usize) -> bool {
+        self.open.get(i).copied().unwrap_or(true)
+    }
+
+    /// Removes (`true`) or restores (`false`) cell `i`. A restored cell keeps the enthalpy it
+    /// had, or takes `temperature` (°C) when given.
+    pub fn set_open(&mut self, i: usize, open: bool, temperature: Option<f64>) {
+        if let Some(o) = self.open.get_mut(i) {
+            *o = open;
+        }
+        if let Some(t) = temperature {
+            let e = self.tables.enthalpy(t);
+            self.set_enthalpy(i, e);
+        }
+    }
+
+    /// Adds `de` J/kg to cell `i` (a heat source applied between conduction steps).
+    pub fn add_energy(&mut self, i: usize, de: f64) {
+        if let Some(&e) = self.e.get(i) {
+            self.set_enthalpy(i, e + de);
+        }
+    }
+
+    fn set_enthalpy(&mut self, i: usize, e: f64) {
+        let t = self.tables.temperature(e);
+        let k = self.tables.conductivity(t);
+        if let (Some(ei), Some(ti), Some(ki)) = (
+            self.e.get_mut(i),
+            self.temp.get_mut(i),
+            self.cond.get_mut(i),
+        ) {
+            *ei = e;
+            *ti = t;
+            *ki = k;
+        }
+    }
+
+    /// Total enthalpy of the remaining cells, J (relative to 0 °C).
+    pub fn total_enthalpy(&self) -> f64 {
+        let mass = DENSITY * self.params.cell * self.params.cell * self.dz;
+        self.e
+            .iter()
+            .zip(&self.open)
+            .filter(|(_, &o)| !o)
+            .map(|(e, _)| e)
+            .sum::<f64>()
+            * mass
+    }
+
+    /// The explicit scheme's stability limit `dt ≤ 1/(2α_max(1/dx² + 1/dy² + 1/dz²))`, s
+    /// (the `1/dz²` term only with more than one layer; `notes/simulator-physics.md`).
+    pub fn stable_dt(&self) -> f64 {
+        let h2 = self.params.cell * self.params.cell;
+        let z = if self.nz > 1 {
+            1.0 / (self.dz * self.dz)
+        } else {
+            0.0
+        };
+        1.0 / (2.0 * self.tables.alpha_max() * (2.0 / h2 + z))
+    }
+
+    /// Advances by `duration` s in equal sub-steps within the stability limit (the flame fixed).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a negative or non-finite duration.
+    pub fn advance(&mut self, duration: f64, flame: Option<&Flame>) -> Result<(), SimError> {
+        non_negative("duration", duration)?;
+        let limit = self.stable_dt();
+        let n = (duration / (0.95 * limit)).ceil().max(1.0) as usize;
+        let dt = duration / n as f64;
+        for _ in 0..n {
+            self.step(dt, flame)?;
+        }
+        Ok(())
+    }
+
+    /// One explicit step of `dt` s: conduction, flame, surface losses.
+    ///
+    /// ```
+    /// use oxycut::sim::thermal::{Plate, PlateParams};
+    /// let mut plate = Plate::new(PlateParams { length: 0.01, width: 0.01, ..PlateParams::default() })?;
+    /// assert!(plate.step(10.0 * plate.stable_dt(), None).is_err());
+    /// plate.step(plate.stable_dt(), None)?;
+    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SimError::UnstableStep`] when `dt` exceeds [`stable_dt`](Self::stable_dt);
+    /// [`SimError::InvalidParameter`] for a negative or non-finite `dt`.
+    pub fn step(&mut self, dt: f64, flame: Option<&Flame>) -> Result<(), SimError> {
+        non_negative("dt", dt)?;
+        let limit = self.stable_dt();
+        if dt > limit {
+            return Err(SimError::UnstableStep { dt, limit });
+        }
+        let (nx, ny, nz) = (self.nx, self.ny, self.nz);
+        let h = self.params.cell;
+        let inv_h2 = 1.0 / (DENSITY * h * h);
+        let inv_z2 = 1.0 / (DENSITY * self.dz * self.dz);
+        self.rate.fill(0.0);
+        let (temp, cond, open, rate) = (&self.temp, &self.cond, &self.open, &mut self.rate);
+        // Conduction: each face once, added to one side and taken from the other.
+        let mut face = |i: usize, j: usize, scale: f64| {
+            if let (Some(false), Some(false)) = (open.get(i), open.get(j)) {
+                let (ki, kj) = (cond.get(i).copied(), cond.get(j).copied());
+                let (ti, tj) = (temp.get(i).copied(), temp.get(j).copied());
+                if let (Some(ki), Some(kj), Some(ti), Some(tj)) = (ki, kj, ti, tj) {
+                    let k = 2.0 * ki * kj / (ki + kj);
+                    let f = k * (tj - ti) * scale;
+                    if let Some(r) = rate.get_mut(i) {
+                        *r += f;
+                    }
+                    if let Some(r) = rate.get_mut(j) {
+                        *r -= f;
+                    }
+                }
+            }
+        };
+        for iz in 0..nz {
+            for iy in 0..ny {
+                let row = (iz * ny + iy) * nx;
+                for ix in 0..nx.saturating_sub(1) {
+                    face(row + ix, row + ix + 1, inv_h2);
+                }
+                if iy + 1 < ny {
+                    for ix in 0..nx {
+                        face(row + ix, row + nx + ix, inv_h2);
+                    }
+                }
+                if iz + 1 < nz {
+                    for ix in 0..nx {
+                        face(row + ix, row + nx * ny + ix, inv_z2);
+                    }
+                }
+            }
+        }
+        self.surface_terms(flame);
+        for ((e, r), &o) in self.e.iter_mut().zip(&self.rate).zip(&self.open) {
+            if !o {
+                *e += r * dt;
+            }
+        }
+        let tables = &self.tables;
+        for ((t, k), &e) in self.temp.iter_mut().zip(self.cond.iter_mut()).zip(&self.e) {
+            *t = tables.temperature(e);
+            *k = tables.conductivity(*t);
+        }
+        self.time += dt;
+        Ok(())
+    }
+
+    /// Flame flux into the topmost remaining cell of each column; losses from the top and bottom
+    /// faces (`h(T−T∞) + εσ(T⁴−T∞⁴)`).
+    fn surface_terms(&mut self, flame: Option<&Flame>) {
+        let p = self.params;
+        let per_kg = 1.0 / (DENSITY * self.dz);
+        let ta = p.ambient + 273.15;
+        let loss = |t: f64| {
+            let tk = t + 273.15;
+            p.convection * (t - p.ambient)
+                + p.emissivity * STEFAN_BOLTZMANN * (tk.powi(4) - ta.powi(4))
+        };
+        let plane = self.nx * self.ny;
+        let bottom = plane * (self.nz - 1);
+        for c in 0..plane {
+            if let (Some(false), Some(&t)) = (self.open.get(c), self.temp.get(c)) {
+                if let Some(r) = self.rate.get_mut(c) {
+                    *r -= loss(t) * per_kg;
+                }
+            }
+            let b = bottom + c;
+            if let (Some(false), Some(&t)) = (self.open.get(b), self.temp.get(b)) {
+                if let Some(r) = self.rate.get_mut(b) {
+                    *r -= loss(t) * per_kg;
+                }
+            }
+        }
+        let Some(f) = flame else { return };
+        if !(f.sigma > 0.0 && f.power.is_finite()) {
+            return;
+        }
+        let q0 = f.power / (std::f64::consts::TAU * f.sigma * f.sigma);
+        let reach = 4.0 * f.sigma;
+        let h = p.cell;
+        let lo_x = ((f.x - reach) / h).floor().max(0.0) as usize;
+        let hi_x = (((f.x + reach) / h).ceil().max(0.0) as usize).min(self.nx);
+        for ix in lo_x..hi_x {
+            for iy in 0..self.ny {
+                let (x, y) = self.cell_center(ix, iy);
+                let r2 = (x - f.x).powi(2) + (y - f.y).powi(2);
+                if r2 > reach * reach {
+                    continue;
+                }
+                let q = q0 * (-r2 / (2.0 * f.sigma * f.sigma)).exp();
+                let top = (0..self.nz)
+                    .filter_map(|iz| self.index(ix, iy, iz))
+                    .find(|&i| !self.open.get(i).copied().unwrap_or(true));
+                if let Some(r) = top.and_then(|i| self.rate.get_mut(i)) {
+                    *r += q * per_kg;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small(layers: usize) -> PlateParams {
+        PlateParams {
+            length: 0.012,
+            width: 0.008,
+            layers,
+            ..PlateParams::default()
+        }
+    }
+
+    #[test]
+    fn insulated_plate_conserves_enthalpy() -> Result<(), SimError> {
+        let mut plate = Plate::new(PlateParams {
+            convection: 0.0,
+            emissivity: 0.0,
+            ..small(3)
+        })?;
+        // A rough field spanning the c(T) peak and the melting range.
+        let n = plate.dims();
+        for i in 0..n.0 * n.1 * n.2 {
+            let t = 20.0 + ((i * 7919) % 1700) as f64;
+            plate.set_open(i, false, Some(t));
+        }
+        plate.set_open(5, true, None); // an open cell must not leak either
+        let before = plate.total_enthalpy();
+        plate.advance(0.5, None)?;
+        let after = plate.total_enthalpy();
+        assert!(
+            ((after - before) / before).abs() < 1e-9,
+            "{before} -> {after}"
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn unstable_steps_are_refused_and_advance_substeps() -> Result<(), SimError> {
+        let mut plate = Plate::new(small(2))?;
+        let limit = plate.stable_dt();
+        assert!(matches!(
+            plate.step(1.01 * limit, None),
+            Err(SimError::UnstableStep { .. })
+        ));
+        plate.advance(20.0 * limit, None)?;
+        assert!((plate.time() - 20.0 * limit).abs() < 1e-12);
+        // 2-D limit of the notes when nz = 1: dx²/(4α).
+        let flat = Plate::new(small(1))?;
+        let h = flat.params().cell;
+        assert!((flat.stable_dt() - h * h / (4.0 * flat.tables().alpha_max())).abs() < 1e-15);
+        Ok(())
+    }
+
+    #[test]
+    fn the_flame_heats_and_the_losses_cool() -> Result<(), SimError> {
+        let mut plate = Plate::new(small(2))?;
+        let flame = Flame {
+            x: 0.006,
+            y: 0.0,
+            power: 500.0,
+            sigma: 0.002,
+        };
+        plate.advance(0.5, Some(&flame))?;
+        let (cx, cy) = plate.column_at(0.006, 0.0).unwrap_or((0, 0));
+        let hot = plate.surface_temperature(cx, cy).unwrap_or(0.0);
+        assert!(hot > 100.0, "{hot}");
+        let e = plate.total_enthalpy();
+        plate.advance(0.5, None)?;
+        assert!(plate.total_enthalpy() < e);
+        Ok(())
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        for p in [
+            PlateParams {
+                thickness: 0.0,
+                ..PlateParams::default()
+            },
+            PlateParams {
+                layers: 0,
+                ..PlateParams::default()
+            },
+            PlateParams {
+                emissivity: 1.5,
+                ..PlateParams::default()
+            },
+        ] {
+            assert!(Plate::new(p).is_err());
+        }
+    }
+}
