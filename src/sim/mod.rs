@@ -16,10 +16,10 @@
 //! Every constant names its source; those fitted to make the model's outcome match the paper's
 //! qualitative findings are marked *calibrated* with the reason.
 
-// pub mod camera;
-// pub mod experiment;
-// pub mod kerf;
-// pub mod rig;
+pub mod camera;
+pub mod experiment;
+pub mod kerf;
+pub mod rig;
 pub mod rosenthal;
 pub mod steel;
 pub mod thermal;
@@ -74,19 +74,6 @@ pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, SimEr
             field,
             value,
             reason: "must be finite and >= 0",
-        })
-    }
-}
-
-#[allow(dead_code)] // used by the modules still to land
-pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, SimError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(SimError::InvalidParameter {
-            field,
-            value,
-            reason: "must be finite",
         })
     }
 }

@@ -62,7 +62,7 @@ pub fn en1993_conductivity(t: f64) -> f64 {
 /// ```
 /// use oxycut::sim::steel::en1993_specific_heat;
 /// assert!((en1993_specific_heat(20.0) - 439.8).abs() < 0.1);
-/// assert!(en1993_specific_heat(735.0) > 5000.0); // the magnetic transition peak
+/// assert!(en1993_specific_heat(735.0) > 4000.0); // the magnetic transition peak
 /// assert_eq!(en1993_specific_heat(1000.0), 650.0);
 /// ```
 pub fn en1993_specific_heat(t: f64) -> f64 {

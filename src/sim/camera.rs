@@ -1,0 +1,556 @@
+//! The synthetic eye-in-hand camera (`notes/simulator-physics.md`, "From temperature to camera
+//! RGB"): Planck emission of the plate's surface temperature integrated against Gaussian R/G/B
+//! sensitivities, dimmed by the welding visor (shade `N`: `10^(−3(N−1)/7)`, tinted), scaled by
+//! the exposure, with shot noise, read noise, PRNU and clipping to RGB8 (EMVA 1288 style); the
+//! propane flame's blue inner cones at a fixed image position (the camera rides with the torch);
+//! sparks and slag streaks away from the flame. Deterministic for a given seed and frame.
+//!
+//! The view is orthographic and top-down: image x runs along the plate's +x (the direction of
+//! travel), image y along +y, `scale` pixels per metre, the torch axis at `torch_pixel`.
+
+use image::RgbImage;
+
+use super::{positive, thermal::Plate, SimError};
+
+/// Planck's second radiation constant `c2 = hc/k`, m·K (CODATA).
+pub const C2: f64 = 1.438_776_877e-2;
+
+/// Planck's first radiation constant for radiance `2hc²`, W·m²/sr (CODATA).
+pub const C1L: f64 = 1.191_042_972e-16;
+
+/// Spectral radiance of a black body, W/(m²·sr·m), at wavelength `lambda` (m) and `t_kelvin`.
+///
+/// ```
+/// use oxycut::sim::camera::planck;
+/// assert!(planck(460e-9, 1400.0) > planck(460e-9, 1300.0)); // hotter is brighter
+/// assert!(planck(600e-9, 1200.0) > planck(460e-9, 1200.0)); // red before blue
+/// ```
+pub fn planck(lambda: f64, t_kelvin: f64) -> f64 {
+    if t_kelvin <= 0.0 {
+        return 0.0;
+    }
+    C1L / lambda.powi(5) / ((C2 / (lambda * t_kelvin)).exp_m1())
+}
+
+/// The propane flame's inner cones as the camera sees them: the preheat flames of a multi-port
+/// tip form a ring around the oxygen bore, and the tip hides the part of the ring facing the
+/// camera's mount, so the blue layer is a horseshoe open towards the back (−x).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlameLook {
+    /// Ring radius on the plate, m (default 2.5 mm, *assumed*: a medium cutting tip).
+    pub radius: f64,
+    /// Ring half-width (Gaussian σ across the ring), m (default 0.5 mm, assumed).
+    pub half_width: f64,
+    /// Half-angle of the hidden part of the ring, rad (default 50°, assumed).
+    pub gap: f64,
+    /// Peak added signal per channel, DN (default (30, 150, 245): CH 431 nm and C2 516 nm bands,
+    /// blue-green).
+    pub color: [f64; 3],
+}
+
+impl Default for FlameLook {
+    fn default() -> Self {
+        Self {
+            radius: 2.5e-3,
+            half_width: 0.5e-3,
+            gap: 50f64.to_radians(),
+            color: [30.0, 150.0, 245.0],
+        }
+    }
+}
+
+/// Camera, visor and sensor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraParams {
+    /// Image width, px (default 640).
+    pub width: u32,
+    /// Image height, px (default 480).
+    pub height: u32,
+    /// Pixels per metre on the plate (default 10 000: 10 px/mm, a 64 × 48 mm view).
+    pub scale: f64,
+    /// Torch axis in the image as fractions of width and height (default (0.5, 0.5)).
+    pub torch_pixel: (f64, f64),
+    /// R/G/B sensitivity peaks, m (default 600/535/460 nm, notes).
+    pub peaks: [f64; 3],
+    /// Sensitivity σ, m (default 35 nm, notes).
+    pub bandwidth: f64,
+    /// Welding filter shade number `N` (default 5: OSHA 1910.133 allows 3–5 for oxygen cutting).
+    pub shade: f64,
+    /// Relative spectral tint of the green visor glass at the R/G/B peaks (default
+    /// (0.45, 1.0, 0.9), *assumed*: green filter glass passes green best and cuts red).
+    pub tint: [f64; 3],
+    /// Emissivity of the hot surface (default 0.8, oxidised steel, FLIR/Raytek tables).
+    pub emissivity: f64,
+    /// Temperature at which the blue channel of a noise-free pixel reaches [`Self::reference_dn`],
+    /// °C: sets the exposure (default 850 °C, *calibrated* so that the blue layer of the pool
+    /// reaches the flame's horseshoe when the surface under the torch nears ignition, and the
+    /// default vision parameters then see `s ≈ s*` at chart cutting speeds).
+    pub blue_cutoff_temperature: f64,
+    /// The DN the exposure calibration refers to (default 200, the default cutoffs).
+    pub reference_dn: f64,
+    /// Full-well capacity, e⁻ (default 10 000; 255 DN at full well).
+    pub full_well: f64,
+    /// Read noise σ, e⁻ (default 3; EMVA 1288: 1–5).
+    pub read_noise: f64,
+    /// Photo-response non-uniformity σ, relative (default 0.01; EMVA 1288 ≈1 %).
+    pub prnu: f64,
+    /// Mean sparks and slag streaks per second while the oxygen is on (default 6, assumed).
+    pub spark_rate: f64,
+    /// The flame's look.
+    pub flame: FlameLook,
+}
+
+impl Default for CameraParams {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            scale: 10_000.0,
+            torch_pixel: (0.5, 0.5),
+            peaks: [600e-9, 535e-9, 460e-9],
+            bandwidth: 35e-9,
+            shade: 5.0,
+            tint: [0.45, 1.0, 0.9],
+            emissivity: 0.8,
+            blue_cutoff_temperature: 850.0,
+            reference_dn: 200.0,
+            full_well: 10_000.0,
+            read_noise: 3.0,
+            prnu: 0.01,
+            spark_rate: 6.0,
+            flame: FlameLook::default(),
+        }
+    }
+}
+
+impl CameraParams {
+    /// Checks the ranges documented on each field.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming the field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if self.width == 0 || self.height == 0 || self.width > 8192 || self.height > 8192 {
+            return Err(SimError::InvalidParameter {
+                field: "width/height",
+                value: f64::from(self.width.min(self.height)),
+                reason: "must be in 1..=8192",
+            });
+        }
+        positive("scale", self.scale)?;
+        positive("bandwidth", self.bandwidth)?;
+        positive("shade", self.shade)?;
+        positive("emissivity", self.emissivity)?;
+        positive("blue_cutoff_temperature", self.blue_cutoff_temperature)?;
+        positive("reference_dn", self.reference_dn)?;
+        positive("full_well", self.full_well)?;
+        super::non_negative("read_noise", self.read_noise)?;
+        super::non_negative("prnu", self.prnu)?;
+        super::non_negative("spark_rate", self.spark_rate)?;
+        for (i, (&p, &t)) in self.peaks.iter().zip(&self.tint).enumerate() {
+            positive(["peaks.r", "peaks.g", "peaks.b"][i % 3], p)?;
+            positive(["tint.r", "tint.g", "tint.b"][i % 3], t)?;
+        }
+        Ok(())
+    }
+
+    /// Luminous transmittance of a welding filter of shade `N`: `10^(−3(N−1)/7)` (notes; shade
+    /// 5: 1.9 %).
+    ///
+    /// ```
+    /// use oxycut::sim::camera::CameraParams;
+    /// let t = CameraParams { shade: 5.0, ..CameraParams::default() }.shade_transmittance();
+    /// assert!((t - 0.0193).abs() < 1e-4);
+    /// ```
+    pub fn shade_transmittance(&self) -> f64 {
+        10f64.powf(-3.0 * (self.shade - 1.0) / 7.0)
+    }
+}
+
+/// Renders frames of the plate; owns the emission table and the frame buffer.
+#[derive(Debug, Clone)]
+pub struct Renderer {
+    params: CameraParams,
+    /// Mean DN per channel at each whole °C, 0..=3000.
+    table: Vec<[f32; 3]>,
+    display: Vec<f32>,
+    cols: Vec<f64>,
+    rows: Vec<f64>,
+    seed: u64,
+}
+
+/// Integrated signal (arbitrary units) per channel at `t` °C, before exposure.
+fn channel_signals(p: &CameraParams, t: f64) -> [f64; 3] {
+    let tk = t + 273.15;
+    let mut out = [0.0; 3];
+    for (c, o) in out.iter_mut().enumerate() {
+        let (peak, tint) = (p.peaks.get(c).copied(), p.tint.get(c).copied());
+        let (Some(peak), Some(tint)) = (peak, tint) else {
+            continue;
+        };
+        let mut sum = 0.0;
+        let step = 2e-9;
+        let mut lambda = 380e-9;
+        while lambda <= 720e-9 {
+            let s = (-(lambda - peak).powi(2) / (2.0 * p.bandwidth * p.bandwidth)).exp();
+            sum += p.emissivity * planck(lambda, tk) * s * step;
+            lambda += step;
+        }
+        *o = sum * tint * p.shade_transmittance();
+    }
+    out
+}
+
+impl Renderer {
+    /// A renderer with its table over temperature (noise seeded by `seed`).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for parameters out of range.
+    pub fn new(params: CameraParams, seed: u64) -> Result<Self, SimError> {
+        params.validate()?;
+        let reference = channel_signals(&params, params.blue_cutoff_temperature);
+        let exposure = params.reference_dn / reference[2].max(f64::MIN_POSITIVE);
+        let table = (0..=3000)
+            .map(|t| {
+                let s = channel_signals(&params, f64::from(t));
+                [
+                    (s[0] * exposure) as f32,
+                    (s[1] * exposure) as f32,
+                    (s[2] * exposure) as f32,
+                ]
+            })
+            .collect();
+        Ok(Self {
+            params,
+            table,
+            display: Vec::new(),
+            cols: Vec::new(),
+            rows: Vec::new(),
+            seed,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &CameraParams {
+        &self.params
+    }
+
+    /// Mean (noise-free, unclipped) DN per channel of a surface at `t` °C.
+    ///
+    /// ```
+    /// use oxycut::sim::camera::{CameraParams, Renderer};
+    /// let r = Renderer::new(CameraParams::default(), 1)?;
+    /// let [red, green, blue] = r.mean_signal(850.0);
+    /// assert!((blue - 200.0).abs() < 1.0 && green > blue && red > blue);
+    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// ```
+    pub fn mean_signal(&self, t: f64) -> [f64; 3] {
+        let x = t.clamp(0.0, 3000.0);
+        let i = x.floor() as usize;
+        let f = x - i as f64;
+        match (self.table.get(i), self.table.get(i + 1)) {
+            (Some(a), Some(b)) => [0, 1, 2].map(|c| {
+                let (a, b) = (f64::from(a[c]), f64::from(b[c]));
+                a + (b - a) * f
+            }),
+            (Some(a), None) => a.map(f64::from),
+            _ => [0.0; 3],
+        }
+    }
+
+    /// The lowest whole °C at which channel `c` (0 R, 1 G, 2 B) exceeds `dn` (noise-free).
+    pub fn cutoff_temperature(&self, c: usize, dn: f64) -> Option<f64> {
+        self.table
+            .iter()
+            .position(|s| s.get(c).is_some_and(|&v| f64::from(v) > dn))
+            .map(|t| t as f64)
+    }
+
+    /// Renders the view of `plate` with the torch axis at plate point `torch` (m) into `out`
+    /// (resized to the configured size), for frame number `frame`; `cutting` adds sparks.
+    pub fn render_into(
+        &mut self,
+        plate: &Plate,
+        torch: (f64, f64),
+        frame: u64,
+        cutting: bool,
+        out: &mut RgbImage,
+    ) {
+        let p = self.params;
+        if out.dimensions() != (p.width, p.height) {
+            *out = RgbImage::new(p.width, p.height);
+        }
+        self.update_display(plate);
+        let (nx, ny, _) = plate.dims();
+        let h = plate.params().cell;
+        let (u0, v0) = (
+            p.torch_pixel.0 * f64::from(p.width),
+            p.torch_pixel.1 * f64::from(p.height),
+        );
+        // Pixel centre → fractional cell-centre coordinates.
+        self.cols.clear();
+        self.cols.extend((0..p.width).map(|u| {
+            let x = torch.0 + (f64::from(u) - u0) / p.scale;
+            x / h - 0.5
+        }));
+        self.rows.clear();
+        self.rows.extend((0..p.height).map(|v| {
+            let y = torch.1 + (f64::from(v) - v0) / p.scale;
+            y / h + (ny / 2) as f64
+        }));
+        let ambient = plate.params().ambient as f32;
+        let display = &self.display;
+        let sample = |fx: f64, fy: f64| -> f32 {
+            if fx < -0.5 || fy < -0.5 || fx > nx as f64 - 0.5 || fy > ny as f64 - 0.5 {
+                return ambient;
+            }
+            let (x0, y0) = (fx.floor().max(0.0), fy.floor().max(0.0));
+            let (ax, ay) = (
+                (fx - x0).clamp(0.0, 1.0) as f32,
+                (fy - y0).clamp(0.0, 1.0) as f32,
+            );
+            let (ix, iy) = (x0 as usize, y0 as usize);
+            let (jx, jy) = ((ix + 1).min(nx - 1), (iy + 1).min(ny - 1));
+            let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
+            let top = at(ix, iy) + (at(jx, iy) - at(ix, iy)) * ax;
+            let bottom = at(ix, jy) + (at(jx, jy) - at(ix, jy)) * ax;
+            top + (bottom - top) * ay
+        };
+        let gain = 255.0 / p.full_well;
+        let seed = self.seed ^ frame.wrapping_mul(0xA24B_AED4_963E_E407);
+        let flame = p.flame;
+        let flame_reach = flame.radius + 4.0 * flame.half_width;
+        let width = p.width as usize;
+        for (k, px) in out.pixels_mut().enumerate() {
+            let (u, v) = (k % width, k / width);
+            let (Some(&fx), Some(&fy)) = (self.cols.get(u), self.rows.get(v)) else {
+                continue;
+            };
+            let t = f64::from(sample(fx, fy));
+            let mut s = if t > 350.0 {
+                self.mean_signal(t)
+            } else {
+                [0.0; 3]
+            };
+            // The flame's inner cones (additive light, fixed in the image).
+            let (du, dv) = ((u as f64 - u0) / p.scale, (v as f64 - v0) / p.scale);
+            let r = du.hypot(dv);
+            if r < flame_reach {
+                let angle = dv.atan2(-du).abs(); // 0 towards −x
+                if angle > flame.gap {
+                    let w = (-(r - flame.radius).powi(2)
+                        / (2.0 * flame.half_width * flame.half_width))
+                        .exp();
+                    for (sc, fc) in s.iter_mut().zip(flame.color) {
+                        *sc += fc * w;
+                    }
+                }
+            }
+            let prnu = 1.0 + p.prnu * normal(hash(seed ^ 0x5555, k as u64, 0));
+            let mut rgb = [0u8; 3];
+            for (c, (o, &mean)) in rgb.iter_mut().zip(&s).enumerate() {
+                if mean < 0.3 {
+                    continue;
+                }
+                let electrons = mean * prnu / gain;
+                let sigma = (electrons + p.read_noise * p.read_noise).sqrt();
+                let e = electrons + sigma * normal(hash(seed, k as u64, c as u64 + 1));
+                *o = (e * gain).round().clamp(0.0, 255.0) as u8;
+            }
+            px.0 = rgb;
+        }
+        if cutting {
+            self.draw_sparks(out, frame, (u0, v0));
+        }
+    }
+
+    /// Display temperature per column: the topmost remaining cell; a column cut through shows
+    /// the glow of its kerf walls (a narrow slot radiates at about the wall temperature).
+    fn update_display(&mut self, plate: &Plate) {
+        let (nx, ny, _) = plate.dims();
+        let ambient = plate.params().ambient as f32;
+        self.display.clear();
+        self.display.extend((0..ny).flat_map(|iy| {
+            (0..nx).map(move |ix| {
+                plate
+                    .surface_temperature(ix, iy)
+                    .map_or(f32::NAN, |t| t as f32)
+            })
+        }));
+        for _ in 0..4 {
+            let mut changed = false;
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let k = iy * nx + ix;
+                    if !self.display.get(k).is_some_and(|t| t.is_nan()) {
+                        continue;
+                    }
+                    let mut best = f32::NAN;
+                    for (jx, jy) in [
+                        (ix.wrapping_sub(1), iy),
+                        (ix + 1, iy),
+                        (ix, iy.wrapping_sub(1)),
+                        (ix, iy + 1),
+                    ] {
+                        if jx < nx && jy < ny {
+                            if let Some(&t) = self.display.get(jy * nx + jx) {
+                                if !t.is_nan() && (best.is_nan() || t > best) {
+                                    best = t;
+                                }
+                            }
+                        }
+                    }
+                    if !best.is_nan() {
+                        if let Some(d) = self.display.get_mut(k) {
+                            *d = best;
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        for d in &mut self.display {
+            if d.is_nan() {
+                *d = ambient;
+            }
+        }
+    }
+
+    /// Sparks (white, blue class) and slag streaks (orange) away from the flame: Poisson in
+    /// number, one frame long, seeded by the frame number.
+    fn draw_sparks(&self, out: &mut RgbImage, frame: u64, center: (f64, f64)) {
+        let p = self.params;
+        let fps = 30.0;
+        let mean = p.spark_rate / fps;
+        let mut h = hash(self.seed ^ 0x5A5A, frame, 7);
+        // Poisson by inversion.
+        let u = unit(h);
+        let mut count = 0u32;
+        let mut term = (-mean).exp();
+        let mut cum = term;
+        while u > cum && count < 20 {
+            count += 1;
+            term *= mean / f64::from(count);
+            cum += term;
+        }
+        for n in 0..count {
+            h = hash(h, u64::from(n), 11);
+            let angle = unit(h) * std::f64::consts::TAU;
+            let dist = (9.0 + 14.0 * unit(hash(h, 1, 1))) * 1e-3 * p.scale;
+            let len = (2.0 + 5.0 * unit(hash(h, 2, 2))) * 1e-3 * p.scale;
+            let dir = unit(hash(h, 3, 3)) * std::f64::consts::TAU;
+            let slag = unit(hash(h, 4, 4)) < 0.4;
+            let color = if slag {
+                [255, 170, 60]
+            } else {
+                [255, 250, 235]
+            };
+            let (x0, y0) = (center.0 + dist * angle.cos(), center.1 + dist * angle.sin());
+            let steps = len.ceil() as u32;
+            for k in 0..=steps {
+                let (x, y) = (x0 + f64::from(k) * dir.cos(), y0 + f64::from(k) * dir.sin());
+                if x >= 0.0 && y >= 0.0 && x < f64::from(out.width()) && y < f64::from(out.height())
+                {
+                    out.put_pixel(x as u32, y as u32, image::Rgb(color));
+                }
+            }
+        }
+    }
+}
+
+/// splitmix64 of three words.
+fn hash(a: u64, b: u64, c: u64) -> u64 {
+    let mut z = a ^ b.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ c.wrapping_mul(0xD1B5_4A32_D192_ED03);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A uniform number in [0, 1) from a hash.
+fn unit(h: u64) -> f64 {
+    (h >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// An approximately standard normal number from a hash (Irwin–Hall of four 16-bit uniforms).
+fn normal(h: u64) -> f64 {
+    let s: f64 = (0..4)
+        .map(|k| ((h >> (16 * k)) & 0xFFFF) as f64 / 65536.0)
+        .sum();
+    (s - 2.0) * 3f64.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::thermal::PlateParams;
+
+    #[test]
+    fn emission_is_monotone_and_blue_crosses_last() -> Result<(), SimError> {
+        let r = Renderer::new(CameraParams::default(), 0)?;
+        let mut prev = r.mean_signal(300.0);
+        for t in 301..3000 {
+            let s = r.mean_signal(f64::from(t));
+            for c in 0..3 {
+                assert!(s[c] > prev[c], "channel {c} at {t} °C");
+            }
+            prev = s;
+        }
+        let cut = |c| r.cutoff_temperature(c, 200.0).unwrap_or(f64::NAN);
+        let (red, green, blue) = (cut(0), cut(1), cut(2));
+        assert!(red < green && green < blue, "{red} {green} {blue}");
+        assert!((blue - 850.0).abs() <= 1.0);
+        Ok(())
+    }
+
+    #[test]
+    fn rendered_frames_are_monotone_deterministic_and_show_the_flame() -> Result<(), SimError> {
+        let params = CameraParams {
+            width: 160,
+            height: 120,
+            prnu: 0.0,
+            read_noise: 0.0,
+            ..CameraParams::default()
+        };
+        let mut plate = Plate::new(PlateParams {
+            length: 0.03,
+            width: 0.02,
+            layers: 1,
+            ..PlateParams::default()
+        })?;
+        let mut r = Renderer::new(params, 3)?;
+        let mut a = RgbImage::new(1, 1);
+        r.render_into(&plate, (0.015, 0.0), 0, false, &mut a);
+        let mut b = RgbImage::new(1, 1);
+        r.render_into(&plate, (0.015, 0.0), 0, false, &mut b);
+        assert_eq!(a, b);
+        // The horseshoe: blue on its far side (+x), dark in the gap (−x) and far away.
+        let ring = (params.flame.radius * params.scale) as u32;
+        assert!(a.get_pixel(80 + ring, 60)[2] > 200);
+        assert!(a.get_pixel(80 - ring, 60)[2] < 50);
+        assert_eq!(a.get_pixel(5, 5).0, [0, 0, 0]);
+        // Hotter plate → every channel at least as bright, pixel by pixel (noise-free sensor,
+        // same seed: shot noise grows, so compare the means over the hot area).
+        let n = plate.dims();
+        for i in 0..n.0 * n.1 * n.2 {
+            plate.set_open(i, false, Some(950.0));
+        }
+        let mut hot = RgbImage::new(1, 1);
+        r.render_into(&plate, (0.015, 0.0), 0, false, &mut hot);
+        for i in 0..n.0 * n.1 * n.2 {
+            plate.set_open(i, false, Some(1000.0));
+        }
+        let mut hotter = RgbImage::new(1, 1);
+        r.render_into(&plate, (0.015, 0.0), 0, false, &mut hotter);
+        for c in 0..3 {
+            let mean = |img: &RgbImage| {
+                img.pixels().map(|p| f64::from(p[c])).sum::<f64>()
+                    / f64::from(img.width() * img.height())
+            };
+            assert!(mean(&hotter) >= mean(&hot), "channel {c}");
+            assert!(mean(&hot) > mean(&a), "channel {c}");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,264 @@
+//! The paper's experiment (§7): three plates (0.250, 0.375, 0.500 in) × three modes — constant
+//! 0.2 cm/s (`slow`), constant 3.2 cm/s (`fast`) and vision control (`controlled`, the paper's
+//! gains and limits, one parameter set for every plate, no thickness given to the controller).
+//!
+//! Every run uses the same session: calibration on the flame alone, automatic conditioning
+//! ([`Conditioning::Automatic`]) at the path's start, control, the supervisor active throughout.
+//! The constant modes only replace the controller's output during control
+//! ([`CuttingSession::with_constant_speed`]).
+
+use nalgebra::Point3;
+
+use super::{
+    camera::CameraParams,
+    kerf::CutOutcome,
+    rig::{SimRig, SimRigParams},
+    thermal::PlateParams,
+    SimError,
+};
+use crate::{
+    path::CutPath,
+    session::{Conditioning, CuttingSession, Phase, SessionParams, StopReason},
+    telemetry::Sample,
+};
+
+/// The paper's plate thicknesses, in (§7).
+pub const THICKNESSES_IN: [f64; 3] = [0.25, 0.375, 0.5];
+
+/// The header of `summary.csv`.
+pub const SUMMARY_HEADER: &str =
+    "thickness_in,mode,success_ratio,mean_speed,cut_time,preheat_detected,ignition_reached";
+
+/// How the torch speed is set during control (paper §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Mode {
+    /// Constant 0.2 cm/s.
+    Slow,
+    /// Constant 3.2 cm/s.
+    Fast,
+    /// The vision controller (§6) with `SessionParams::default().control`.
+    Controlled,
+}
+
+impl Mode {
+    /// All three, in the paper's order.
+    pub const ALL: [Mode; 3] = [Mode::Slow, Mode::Fast, Mode::Controlled];
+
+    /// `slow`, `fast`, `controlled`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Slow => "slow",
+            Mode::Fast => "fast",
+            Mode::Controlled => "controlled",
+        }
+    }
+
+    /// The constant speed, m/s (§7: 0.2 and 3.2 cm/s), or `None` for control.
+    pub fn constant_speed(self) -> Option<f64> {
+        match self {
+            Mode::Slow => Some(0.002),
+            Mode::Fast => Some(0.032),
+            Mode::Controlled => None,
+        }
+    }
+}
+
+/// The experiment's set-up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExperimentParams {
+    /// Straight path length, m (default 60 mm: long enough for the fast cuts to lose their
+    /// pool part-way, short enough for a quick experiment).
+    pub path_length: f64,
+    /// Plate margin before the path's start and after its end, m (default 15 mm).
+    pub margin: f64,
+    /// Plate width, m (default 30 mm).
+    pub width: f64,
+    /// Rig parameters (the plate's thickness and length are set per run).
+    pub rig: SimRigParams,
+    /// The session (default: the paper's vision and control parameters, automatic conditioning).
+    pub session: SessionParams,
+}
+
+impl Default for ExperimentParams {
+    fn default() -> Self {
+        Self {
+            path_length: 0.06,
+            margin: 0.015,
+            width: 0.03,
+            rig: SimRigParams::default(),
+            session: SessionParams {
+                conditioning: Conditioning::Automatic(Default::default()),
+                ..SessionParams::default()
+            },
+        }
+    }
+}
+
+impl ExperimentParams {
+    /// A faster set-up for tests: a shorter path and a 320 × 240 image at the same scale.
+    pub fn quick() -> Self {
+        let d = Self::default();
+        Self {
+            path_length: 0.04,
+            rig: SimRigParams {
+                camera: CameraParams {
+                    width: 320,
+                    height: 240,
+                    ..CameraParams::default()
+                },
+                ..d.rig
+            },
+            ..d
+        }
+    }
+}
+
+/// One row of `summary.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// Plate thickness, in.
+    pub thickness_in: f64,
+    /// The mode.
+    pub mode: Mode,
+    /// The paper's cut success ratio (fraction of the path cut through after cooling).
+    pub success_ratio: f64,
+    /// Mean speed over the cutting phase, m/s.
+    pub mean_speed: f64,
+    /// Duration of the cutting phase, s.
+    pub cut_time: f64,
+    /// When automatic conditioning declared the surface ready, s (session clock).
+    pub preheat_detected: Option<f64>,
+    /// Ground truth: when the surface under the torch first reached ignition, s.
+    pub ignition_reached: Option<f64>,
+    /// Mean width of the through kerf, m.
+    pub kerf_width: f64,
+    /// Fraction of the path re-sealed by frozen melt.
+    pub sealed_ratio: f64,
+    /// Why the session stopped.
+    pub stop: String,
+}
+
+impl RunSummary {
+    /// The row in the order of [`SUMMARY_HEADER`] (empty fields for absent times).
+    pub fn csv_row(&self) -> String {
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.3}"));
+        format!(
+            "{},{},{:.3},{:.5},{:.3},{},{}",
+            self.thickness_in,
+            self.mode.name(),
+            self.success_ratio,
+            self.mean_speed,
+            self.cut_time,
+            opt(self.preheat_detected),
+            opt(self.ignition_reached)
+        )
+    }
+}
+
+/// A finished run: its summary, telemetry, cut and the backlit map of the plate.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The summary row.
+    pub summary: RunSummary,
+    /// Every session tick.
+    pub samples: Vec<Sample>,
+    /// The cut along the path.
+    pub outcome: CutOutcome,
+    /// Columns cut through, row-major `ny × nx`.
+    pub through: Vec<bool>,
+    /// `(nx, ny)` of the plate grid.
+    pub grid: (usize, usize),
+    /// Path start and end on the plate, in grid columns.
+    pub path_columns: (usize, usize),
+}
+
+/// Runs one cut of the experiment (paper §7) on a fresh plate of `thickness_in` inches.
+///
+/// ```no_run
+/// use oxycut::sim::experiment::{run_cut, ExperimentParams, Mode};
+/// let run = run_cut(0.25, Mode::Controlled, &ExperimentParams::default())?;
+/// println!("{}", run.summary.csv_row());
+/// # Ok::<(), oxycut::sim::SimError>(())
+/// ```
+///
+/// # Errors
+/// [`SimError`] for invalid parameters.
+pub fn run_cut(
+    thickness_in: f64,
+    mode: Mode,
+    params: &ExperimentParams,
+) -> Result<RunResult, SimError> {
+    let rig_params = SimRigParams {
+        plate: PlateParams {
+            thickness: super::positive("thickness_in", thickness_in)? * 0.0254,
+            length: params.path_length + 2.0 * params.margin,
+            width: params.width,
+            ..params.rig.plate
+        },
+        path_start: params.margin,
+        path_length: params.path_length,
+        approach_frames: params.session.calibration.frames as u64,
+        ..params.rig
+    };
+    let mut rig = SimRig::new(rig_params)?;
+    let mut torch = rig.torch();
+    let path = CutPath::straight(Point3::origin(), Point3::new(params.path_length, 0.0, 0.0))
+        .map_err(|e| SimError::Session(e.to_string()))?;
+    let mut session =
+        CuttingSession::new(params.session, path).map_err(|e| SimError::Session(e.to_string()))?;
+    if let Some(v) = mode.constant_speed() {
+        session = session
+            .with_constant_speed(v)
+            .map_err(|e| SimError::Session(e.to_string()))?;
+    }
+    let mut samples: Vec<Sample> = Vec::new();
+    let reason = session.run(&mut rig, &mut torch, &mut samples);
+    let control: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.phase == Phase::Control)
+        .collect();
+    let preheat_detected = samples
+        .iter()
+        .rev()
+        .find(|s| s.phase == Phase::Conditioning)
+        .filter(|_| !control.is_empty())
+        .map(|s| s.t);
+    let end = samples.last().map_or(0.0, |s| s.t);
+    let cut_time = preheat_detected.map_or(0.0, |t0| end - t0);
+    let mean_speed = if cut_time > 0.0 {
+        session.position() / cut_time
+    } else {
+        0.0
+    };
+    let outcome = rig.finish()?;
+    let (nx, ny, _) = rig.plate().dims();
+    let h = rig.plate().params().cell;
+    let path_columns = (
+        (params.margin / h) as usize,
+        ((params.margin + params.path_length) / h) as usize,
+    );
+    let stop = match &reason {
+        StopReason::PathComplete => "path complete".to_string(),
+        StopReason::Requested => "requested".to_string(),
+        StopReason::Fault(f) => format!("aborted: {f}"),
+    };
+    Ok(RunResult {
+        summary: RunSummary {
+            thickness_in,
+            mode,
+            success_ratio: outcome.success_ratio(),
+            mean_speed,
+            cut_time,
+            preheat_detected,
+            ignition_reached: rig.ignition_time(),
+            kerf_width: outcome.mean_width(),
+            sealed_ratio: outcome.sealed_ratio(),
+            stop,
+        },
+        samples,
+        through: rig.through_map(),
+        outcome,
+        grid: (nx, ny),
+        path_columns,
+    })
+}

@@ -1,0 +1,382 @@
+//! [`SimRig`]: the simulated plate, torch and camera behind the crate's hardware traits (paper
+//! §7's rig: a camera, a 1-DOF motion axis along a straight path and the oxygen bypass), so that
+//! [`CuttingSession::run`](crate::session::CuttingSession::run) cuts simulated steel with the
+//! code that cuts real steel.
+//!
+//! Each [`Camera::next_frame`] advances the physics by one frame interval at the last commanded
+//! speed and oxygen state (sub-stepped within the stability limit, the torch moving
+//! continuously), then renders the frame. For the first `approach_frames` frames the lit torch is
+//! still in the air, off the plate (the paper's §7 workflow calibrates on the flame alone, then
+//! moves the torch onto the plate to preheat). The torch's commands arrive through
+//! [`SimRig::torch`], a handle sharing the rig's actuator state, like a separate device.
+//!
+//! Not `Send`: create a rig on the thread that runs it.
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use image::RgbImage;
+
+use super::{
+    camera::{CameraParams, Renderer},
+    kerf::{CutOutcome, Jet, Kerf, KerfParams},
+    positive,
+    thermal::{Flame, Plate, PlateParams},
+    SimError,
+};
+use crate::{
+    hardware::{Camera, ErrorType, Frame, Torch},
+    path::MotionCommand,
+    vision::RgbView,
+};
+
+/// Everything the simulated rig needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimRigParams {
+    /// The plate (its length must hold the path plus margins).
+    pub plate: PlateParams,
+    /// Oxidation and kerf.
+    pub kerf: KerfParams,
+    /// Camera, visor and sensor.
+    pub camera: CameraParams,
+    /// Net preheat-flame power into the plate, W (default 1500, *calibrated* within the notes'
+    /// 0.3–2 kW so that the thickest plate preheats within tens of seconds).
+    pub flame_power: f64,
+    /// Preheat-flame Gaussian σ, m (default 4 mm, notes: 4–5 mm).
+    pub flame_sigma: f64,
+    /// Frame rate, frames per second (default 30).
+    pub fps: f64,
+    /// Where the path starts on the plate, m from its left edge (default 15 mm).
+    pub path_start: f64,
+    /// Length of the straight path, m (default 60 mm).
+    pub path_length: f64,
+    /// Frames with the torch still in the air before it reaches the start (default 30: the
+    /// session's calibration frames).
+    pub approach_frames: u64,
+    /// Longest simulated time before the camera reports the end of its stream, s (default 300).
+    pub max_time: f64,
+    /// Longest cool-down after the run while melt is still liquid, s (default 30).
+    pub cool_down: f64,
+    /// Seed of the sensor noise and sparks.
+    pub seed: u64,
+}
+
+impl Default for SimRigParams {
+    fn default() -> Self {
+        Self {
+            plate: PlateParams::default(),
+            kerf: KerfParams::default(),
+            camera: CameraParams::default(),
+            flame_power: 1500.0,
+            flame_sigma: 4.0e-3,
+            fps: 30.0,
+            path_start: 0.015,
+            path_length: 0.06,
+            approach_frames: 30,
+            max_time: 300.0,
+            cool_down: 30.0,
+            seed: 1,
+        }
+    }
+}
+
+/// What the torch was last told.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Controls {
+    speed: f64,
+    oxygen: bool,
+}
+
+/// The torch side of a [`SimRig`]: a handle that shares the rig's actuator state.
+#[derive(Debug, Clone)]
+pub struct SimTorch {
+    controls: Rc<Cell<Controls>>,
+}
+
+impl ErrorType for SimTorch {
+    type Error = core::convert::Infallible;
+}
+
+impl Torch for SimTorch {
+    /// Holds `command.speed` until the next command; a negative or non-finite speed stops.
+    fn apply(&mut self, command: &MotionCommand) -> Result<(), Self::Error> {
+        let mut c = self.controls.get();
+        c.speed = if command.speed.is_finite() {
+            command.speed.max(0.0)
+        } else {
+            0.0
+        };
+        self.controls.set(c);
+        Ok(())
+    }
+
+    fn set_oxygen(&mut self, engaged: bool) -> Result<(), Self::Error> {
+        let mut c = self.controls.get();
+        c.oxygen = engaged;
+        self.controls.set(c);
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<(), Self::Error> {
+        self.controls.set(Controls::default());
+        Ok(())
+    }
+}
+
+/// The simulated rig: plate physics, kerf, camera and torch state.
+#[derive(Debug)]
+pub struct SimRig {
+    params: SimRigParams,
+    plate: Plate,
+    kerf: Kerf,
+    renderer: Renderer,
+    image: RgbImage,
+    frame: u64,
+    t: f64,
+    position: f64,
+    controls: Rc<Cell<Controls>>,
+    ignition: Option<f64>,
+    on_plate_since: Option<f64>,
+}
+
+impl SimRig {
+    /// A rig with a cold, uncut plate and the torch in the air.
+    ///
+    /// ```
+    /// use oxycut::sim::{rig::{SimRig, SimRigParams}, thermal::PlateParams, camera::CameraParams};
+    /// let params = SimRigParams {
+    ///     plate: PlateParams { length: 0.03, ..PlateParams::default() },
+    ///     camera: CameraParams { width: 64, height: 48, ..CameraParams::default() },
+    ///     path_start: 0.01,
+    ///     path_length: 0.01,
+    ///     ..SimRigParams::default()
+    /// };
+    /// let rig = SimRig::new(params)?;
+    /// assert_eq!(rig.time(), 0.0);
+    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for parameters out of range, or a path that does not fit
+    /// on the plate.
+    pub fn new(params: SimRigParams) -> Result<Self, SimError> {
+        positive("flame_sigma", params.flame_sigma)?;
+        super::non_negative("flame_power", params.flame_power)?;
+        positive("fps", params.fps)?;
+        positive("path_length", params.path_length)?;
+        positive("max_time", params.max_time)?;
+        super::non_negative("cool_down", params.cool_down)?;
+        super::non_negative("path_start", params.path_start)?;
+        if params.path_start + params.path_length > params.plate.length {
+            return Err(SimError::InvalidParameter {
+                field: "path_length",
+                value: params.path_length,
+                reason: "the path must end on the plate",
+            });
+        }
+        let plate = Plate::new(params.plate)?;
+        let kerf = Kerf::new(params.kerf, &plate)?;
+        let renderer = Renderer::new(params.camera, params.seed)?;
+        Ok(Self {
+            params,
+            plate,
+            kerf,
+            renderer,
+            image: RgbImage::new(params.camera.width, params.camera.height),
+            frame: 0,
+            t: 0.0,
+            position: 0.0,
+            controls: Rc::new(Cell::new(Controls::default())),
+            ignition: None,
+            on_plate_since: None,
+        })
+    }
+
+    /// The torch handle to give [`CuttingSession::run`](crate::session::CuttingSession::run).
+    pub fn torch(&self) -> SimTorch {
+        SimTorch {
+            controls: Rc::clone(&self.controls),
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SimRigParams {
+        &self.params
+    }
+
+    /// The plate.
+    pub fn plate(&self) -> &Plate {
+        &self.plate
+    }
+
+    /// The kerf.
+    pub fn kerf(&self) -> &Kerf {
+        &self.kerf
+    }
+
+    /// Simulated time, s (the camera's clock).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Arc length the torch has travelled along the path, m.
+    pub fn position(&self) -> f64 {
+        self.position
+    }
+
+    /// Ground truth: when the surface under the torch first reached the ignition temperature, s.
+    pub fn ignition_time(&self) -> Option<f64> {
+        self.ignition
+    }
+
+    /// When the torch arrived over the path's start, s.
+    pub fn preheat_start(&self) -> Option<f64> {
+        self.on_plate_since
+    }
+
+    /// The torch axis on the plate, m.
+    pub fn torch_point(&self) -> (f64, f64) {
+        (self.params.path_start + self.position, 0.0)
+    }
+
+    /// Advances the physics by `duration` s at the current commands.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a negative or non-finite duration.
+    pub fn advance(&mut self, duration: f64) -> Result<(), SimError> {
+        super::non_negative("duration", duration)?;
+        let limit = self.plate.stable_dt();
+        let n = (duration / (0.95 * limit)).ceil().max(1.0) as usize;
+        let dt = duration / n as f64;
+        let on_plate = self.frame >= self.params.approach_frames;
+        if on_plate && self.on_plate_since.is_none() {
+            self.on_plate_since = Some(self.t);
+        }
+        let c = self.controls.get();
+        let ignition = self.params.kerf.ignition;
+        for _ in 0..n {
+            let (x, y) = (
+                self.params.path_start + self.position + 0.5 * c.speed * dt,
+                0.0,
+            );
+            let flame = Flame {
+                x,
+                y,
+                power: self.params.flame_power,
+                sigma: self.params.flame_sigma,
+            };
+            self.plate.step(dt, on_plate.then_some(&flame))?;
+            let jet = Jet {
+                x,
+                y,
+                oxygen: c.oxygen && on_plate,
+            };
+            self.t += dt;
+            self.kerf.step(&mut self.plate, dt, self.t, &jet)?;
+            self.position += c.speed * dt;
+            if on_plate && self.ignition.is_none() {
+                let (tx, ty) = self.torch_point();
+                let hot = self
+                    .plate
+                    .column_at(tx, ty)
+                    .and_then(|(ix, iy)| self.plate.surface_temperature(ix, iy))
+                    .is_some_and(|t| t >= ignition);
+                if hot {
+                    self.ignition = Some(self.t);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Lifts the torch away (flame, oxygen and motion off), lets the plate cool until no melt
+    /// is liquid (at most `cool_down` s), freezes what is left and inspects the cut along the
+    /// path (paper §7: cooled, backlit plates).
+    ///
+    /// # Errors
+    /// Only for an internal step error (none with valid parameters).
+    pub fn finish(&mut self) -> Result<CutOutcome, SimError> {
+        self.controls.set(Controls::default());
+        let jet = Jet {
+            x: -1.0,
+            y: 0.0,
+            oxygen: false,
+        };
+        let chunk = 0.05;
+        let mut waited = 0.0;
+        while self.kerf.any_liquid() && waited < self.params.cool_down {
+            let limit = self.plate.stable_dt();
+            let n = (chunk / (0.95 * limit)).ceil().max(1.0) as usize;
+            let dt = chunk / n as f64;
+            for _ in 0..n {
+                self.plate.step(dt, None)?;
+                self.t += dt;
+                self.kerf.step(&mut self.plate, dt, self.t, &jet)?;
+            }
+            waited += chunk;
+        }
+        self.kerf.freeze_all();
+        Ok(self.outcome())
+    }
+
+    /// The cut along the path as it stands now.
+    pub fn outcome(&self) -> CutOutcome {
+        let start = self.params.path_start;
+        self.kerf
+            .outcome(&self.plate, start, start + self.params.path_length)
+    }
+
+    /// Which columns are cut through (row-major `ny × nx`), for a backlit view.
+    pub fn through_map(&self) -> Vec<bool> {
+        let (nx, ny, nz) = self.plate.dims();
+        (0..ny)
+            .flat_map(|iy| (0..nx).map(move |ix| (ix, iy)))
+            .map(|(ix, iy)| {
+                (0..nz)
+                    .filter_map(|iz| self.plate.index(ix, iy, iz))
+                    .all(|i| self.plate.is_open(i))
+            })
+            .collect()
+    }
+}
+
+impl ErrorType for SimRig {
+    type Error = core::convert::Infallible;
+}
+
+impl Camera for SimRig {
+    fn next_frame(&mut self) -> Result<Option<Frame<'_>>, Self::Error> {
+        if self.t >= self.params.max_time {
+            return Ok(None);
+        }
+        if self.frame > 0 && self.advance(1.0 / self.params.fps).is_err() {
+            return Ok(None);
+        }
+        let on_plate = self.frame >= self.params.approach_frames;
+        let torch = if on_plate {
+            self.torch_point()
+        } else {
+            (-1.0, 0.0) // in the air: nothing but the flame in view
+        };
+        let cutting = on_plate && self.controls.get().oxygen;
+        self.renderer
+            .render_into(&self.plate, torch, self.frame, cutting, &mut self.image);
+        self.frame += 1;
+        Ok(Some(Frame {
+            timestamp: self.t,
+            image: RgbView::from(&self.image),
+        }))
+    }
+}
+
+impl Torch for SimRig {
+    fn apply(&mut self, command: &MotionCommand) -> Result<(), Self::Error> {
+        self.torch().apply(command)
+    }
+    fn set_oxygen(&mut self, engaged: bool) -> Result<(), Self::Error> {
+        self.torch().set_oxygen(engaged)
+    }
+    fn stop(&mut self) -> Result<(), Self::Error> {
+        self.torch().stop()
+    }
+}
