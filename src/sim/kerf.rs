@@ -11,8 +11,8 @@
 //! - **Burning**: the topmost remaining cell of an exposed column burns when its temperature is
 //!   at or above ignition, its burnt fraction rising at `u_ox·φ/dz` (`u_ox`: the oxygen-limited
 //!   speed of the front). Each kilogram of cell burnt releases `f_ox·ΔH_ox`, of which the share
-//!   `β` heats the steel (the rest leaves with the slag); that heat goes equally to the burning
-//!   cell and its remaining neighbours ahead, beside and below. A cell burnt through is removed.
+//!   `β` heats the steel (the rest leaves with the slag); that heat goes to the remaining steel
+//!   below (double weight) and beside the burning cell. A cell burnt through is removed.
 //! - **Melt creep**: steel at or above the melting temperature next to the kerf melts; in the jet
 //!   it is blown out (the kerf widens), elsewhere it is liquid. Liquid spreads into a neighbouring
 //!   open cell outside the jet every `creep_time`; liquid that stays above the FeO freezing point
@@ -66,7 +66,7 @@ impl Default for KerfParams {
             drag_length: 1.5e-3,
             heat_of_oxidation: 4.87e6,
             oxidised_fraction: 0.7,
-            heat_share: 0.4,
+            heat_share: 0.8,
             drain_time: 0.5,
             creep_time: 0.1,
         }
@@ -325,28 +325,36 @@ impl Kerf {
                 self.burnt_mass += db * cell_mass;
                 let heat = heat_per_burnt * db; // J per kg of this cell
                 self.reaction_heat += heat * cell_mass;
-                // Share the heat between the front cell and its remaining neighbours ahead,
-                // beside and below (where the reaction's melt film touches steel).
-                let mut targets = [i; 6];
-                let mut n = 1;
+                // The reaction's melt film runs down and along the front: the heat goes to the
+                // steel below (twice the weight) and beside the burning cell, which itself is
+                // being removed; to the cell alone when nothing else is left.
+                let below = plate.index(ix, iy, iz + 1);
                 let neighbours = [
-                    (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
-                    ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)),
-                    (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten(),
-                    iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)),
-                    plate.index(ix, iy, iz + 1),
+                    (below, 2.0),
+                    (below, 0.0),
+                    (
+                        (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
+                        1.0,
+                    ),
+                    (ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)), 1.0),
+                    (
+                        (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten(),
+                        1.0,
+                    ),
+                    (iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)), 1.0),
                 ];
-                for j in neighbours.into_iter().flatten() {
-                    if !plate.is_open(j) {
-                        if let Some(slot) = targets.get_mut(n) {
-                            *slot = j;
-                            n += 1;
+                let total: f64 = neighbours
+                    .iter()
+                    .filter_map(|&(j, w)| j.filter(|&j| !plate.is_open(j)).map(|_| w))
+                    .sum();
+                if total > 0.0 {
+                    for (j, w) in neighbours {
+                        if let Some(j) = j.filter(|&j| !plate.is_open(j)) {
+                            plate.add_energy(j, heat * w / total);
                         }
                     }
-                }
-                let share = heat / n as f64;
-                for &j in targets.iter().take(n) {
-                    plate.add_energy(j, share);
+                } else {
+                    plate.add_energy(i, heat);
                 }
                 if self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12 {
                     self.open(plate, i);
