@@ -5,16 +5,17 @@
 //! or freeze there, re-sealing it.
 //!
 //! Model, per cell of the [`Plate`]:
-//! - **Oxygen exposure** `φ`: 1 inside the jet (a disc of radius `r_j` around the torch axis);
-//!   behind it, along the kerf (`|y| ≤ r_j`), the deflected stream still reaches the front with
-//!   `φ = exp(−(x_t − x)/L_drag)` — the drag of a real cut.
+//! - **Oxygen exposure** `φ`: `exp(−r²/2r_j²)` around the torch axis (the jet, radius `r_j`,
+//!   spreading over the surface); behind it, along the kerf (`|y| ≤ r_j`), the stream deflected
+//!   by the front still reaches it with `φ = exp(−(x_t − x)/L_drag)` — the drag of a real cut.
+//!   The jet clears melt inside the disc `r ≤ r_j`.
 //! - **Burning**: the topmost remaining cell of an exposed column burns when its temperature is
 //!   at or above ignition, its burnt fraction rising at `u_ox·φ/dz` (`u_ox`: the oxygen-limited
 //!   speed of the front). Each kilogram of cell burnt releases `f_ox·ΔH_ox`, of which the share
 //!   `β` heats the steel (the rest leaves with the slag); that heat goes to the remaining steel
-//!   below (double weight) and beside the burning cell. A cell burnt through is removed.
-//! - **Melt creep**: steel at or above the melting temperature next to the kerf melts; in the jet
-//!   it is blown out (the kerf widens), elsewhere it is liquid. Liquid spreads into a neighbouring
+//!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell. A cell burnt through is removed.
+//! - **Melt creep**: steel at or above the melting temperature next to the kerf and outside the
+//!   jet melts into the kerf (in the jet it keeps burning: liquid iron oxidises). Liquid spreads into a neighbouring
 //!   open cell outside the jet every `creep_time`; liquid that stays above the FeO freezing point
 //!   for `drain_time` with the kerf open beneath drains away; liquid that cools below it freezes
 //!   and **re-seals** the kerf there.
@@ -49,6 +50,11 @@ pub struct KerfParams {
     /// notes' energy check has oxidation supplying most of the cutting heat; fitted so that the
     /// front sustains itself at chart speeds but not at 3.2 cm/s on the thicker plates).
     pub heat_share: f64,
+    /// Weight of the cell below the burning one in sharing the reaction heat, against 1 for each
+    /// neighbour beside it (default 3, *calibrated*: the jet drives the melt film, and its heat,
+    /// down the front; with equal weights the front does not reach the bottom of a 0.5 in plate
+    /// even at chart speeds).
+    pub downward_weight: f64,
     /// Time for liquid to drain from the open kerf, s (default 0.5, *calibrated*).
     pub drain_time: f64,
     /// Time for melt to creep one cell along the kerf, s (default 0.1, *calibrated*).
@@ -67,6 +73,7 @@ impl Default for KerfParams {
             heat_of_oxidation: 4.87e6,
             oxidised_fraction: 0.7,
             heat_share: 0.8,
+            downward_weight: 3.0,
             drain_time: 0.5,
             creep_time: 0.1,
         }
@@ -98,6 +105,7 @@ impl KerfParams {
                 });
             }
         }
+        non_negative("downward_weight", self.downward_weight)?;
         non_negative("drain_time", self.drain_time)?;
         non_negative("creep_time", self.creep_time)?;
         Ok(())
@@ -243,13 +251,15 @@ impl Kerf {
         }
         let (dx, dy) = (x - jet.x, y - jet.y);
         let r = self.params.jet_radius;
-        if dx * dx + dy * dy <= r * r {
-            1.0
-        } else if dx < 0.0 && dy.abs() <= r {
+        // The jet's oxygen spreads over the surface around the axis (Gaussian, σ = r_j) ...
+        let spread = (-(dx * dx + dy * dy) / (2.0 * r * r)).exp();
+        // ... and, deflected by the front, runs back along the kerf (drag).
+        let drag = if dx < 0.0 && dy.abs() <= r {
             (dx / self.params.drag_length).exp()
         } else {
             0.0
-        }
+        };
+        spread.max(drag)
     }
 
     fn in_jet(&self, jet: &Jet, x: f64, y: f64) -> bool {
@@ -304,9 +314,11 @@ impl Kerf {
                     continue;
                 };
                 match self.state.get(i).copied() {
+                    // Melt that reaches the jet burns like the steel it came from.
                     Some(LIQUID) if self.in_jet(jet, x, y) => {
-                        self.open(plate, i);
-                        continue;
+                        if let Some(s) = self.state.get_mut(i) {
+                            *s = SOLID;
+                        }
                     }
                     Some(SOLID) => {}
                     _ => continue,
@@ -326,12 +338,12 @@ impl Kerf {
                 let heat = heat_per_burnt * db; // J per kg of this cell
                 self.reaction_heat += heat * cell_mass;
                 // The reaction's melt film runs down and along the front: the heat goes to the
-                // steel below (twice the weight) and beside the burning cell, which itself is
-                // being removed; to the cell alone when nothing else is left.
+                // steel below and beside the burning cell, which itself is being removed; to the
+                // cell alone when nothing else is left.
                 let below = plate.index(ix, iy, iz + 1);
                 let neighbours = [
-                    (below, 2.0),
-                    (below, 0.0),
+                    (below, p.downward_weight),
+                    (None, 0.0),
                     (
                         (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
                         1.0,
@@ -401,12 +413,12 @@ impl Kerf {
                     match state {
                         SOLID => {
                             // A wall at the melting point next to the kerf melts.
-                            if temp >= p.melt && side.iter().flatten().any(|&j| plate.is_open(j)) {
-                                if self.in_jet(jet, x, y) {
-                                    self.open(plate, i);
-                                } else {
-                                    self.set_liquid(i, t);
-                                }
+                            // (In the jet it keeps burning instead: liquid iron oxidises.)
+                            if temp >= p.melt
+                                && !self.in_jet(jet, x, y)
+                                && side.iter().flatten().any(|&j| plate.is_open(j))
+                            {
+                                self.set_liquid(i, t);
                             }
                         }
                         _ => {
