@@ -333,7 +333,11 @@ impl Renderer {
             };
             // The flame's inner cones (additive light, fixed in the image).
             let (du, dv) = ((u as f64 - u0) / p.scale, (v as f64 - v0) / p.scale);
-            let r = du.hypot(dv);
+            let r = if du.abs() < flame_reach && dv.abs() < flame_reach {
+                du.hypot(dv)
+            } else {
+                f64::INFINITY
+            };
             if r < flame_reach {
                 let angle = dv.atan2(-du).abs(); // 0 towards −x
                 if angle > flame.gap {
@@ -345,8 +349,12 @@ impl Renderer {
                     }
                 }
             }
-            let prnu = 1.0 + p.prnu * normal(hash(seed ^ 0x5555, k as u64, 0));
             let mut rgb = [0u8; 3];
+            if s.iter().all(|&m| m < 0.3) {
+                px.0 = rgb;
+                continue;
+            }
+            let prnu = 1.0 + p.prnu * normal(hash(self.seed ^ 0x5555, k as u64, 0));
             for (c, (o, &mean)) in rgb.iter_mut().zip(&s).enumerate() {
                 if mean < 0.3 {
                     continue;

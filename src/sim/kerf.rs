@@ -15,8 +15,9 @@
 //!   `β` heats the steel (the rest leaves with the slag); that heat goes to the remaining steel
 //!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell. A cell burnt through is removed.
 //! - **Melt creep**: steel at or above the melting temperature next to the kerf and outside the
-//!   jet melts into the kerf (in the jet it keeps burning: liquid iron oxidises). Liquid spreads into a neighbouring
-//!   open cell outside the jet every `creep_time`; liquid that stays above the FeO freezing point
+//!   jet melts into the kerf (in the jet it keeps burning: liquid iron oxidises). Liquid spreads
+//!   into a neighbouring open cell outside the jet every `creep_time`, up to `creep_reach` cells
+//!   from its wall; liquid that stays above the FeO freezing point
 //!   for `drain_time` with the kerf open beneath drains away; liquid that cools below it freezes
 //!   and **re-seals** the kerf there.
 //!
@@ -59,6 +60,9 @@ pub struct KerfParams {
     pub drain_time: f64,
     /// Time for melt to creep one cell along the kerf, s (default 0.1, *calibrated*).
     pub creep_time: f64,
+    /// How many cells melt creeps from the molten wall it came from (default 2 = 1 mm,
+    /// *calibrated*: the melt of one wall cell cannot fill a kerf many cells long).
+    pub creep_reach: usize,
 }
 
 impl Default for KerfParams {
@@ -76,6 +80,7 @@ impl Default for KerfParams {
             downward_weight: 3.0,
             drain_time: 0.5,
             creep_time: 0.1,
+            creep_reach: 2,
         }
     }
 }
@@ -135,6 +140,8 @@ pub struct Kerf {
     burnt: Vec<f64>,
     since: Vec<f64>,
     creep_at: Vec<f64>,
+    /// How many cells this liquid has crept from the molten wall it came from (0: the wall).
+    generation: Vec<u8>,
     /// Reaction heat released into the steel so far, J.
     reaction_heat: f64,
     /// Steel burnt so far, kg.
@@ -209,6 +216,7 @@ impl Kerf {
             burnt: vec![0.0; n],
             since: vec![0.0; n],
             creep_at: vec![f64::NEG_INFINITY; n],
+            generation: vec![0; n],
             reaction_heat: 0.0,
             burnt_mass: 0.0,
         })
@@ -418,7 +426,7 @@ impl Kerf {
                                 && !self.in_jet(jet, x, y)
                                 && side.iter().flatten().any(|&j| plate.is_open(j))
                             {
-                                self.set_liquid(i, t);
+                                self.set_liquid(i, t, 0);
                             }
                         }
                         _ => {
@@ -443,13 +451,16 @@ impl Kerf {
                                 self.open(plate, i);
                                 continue;
                             }
-                            if t - self.creep_at.get(i).copied().unwrap_or(t) >= p.creep_time {
+                            let generation = self.generation.get(i).copied().unwrap_or(u8::MAX);
+                            if usize::from(generation) < p.creep_reach
+                                && t - self.creep_at.get(i).copied().unwrap_or(t) >= p.creep_time
+                            {
                                 for j in side.into_iter().flatten() {
                                     let (jx, jy) = (j % nx, (j / nx) % ny);
                                     let (cx, cy) = plate.cell_center(jx, jy);
                                     if plate.is_open(j) && !self.in_jet(jet, cx, cy) {
                                         plate.set_open(j, false, Some(temp));
-                                        self.set_liquid(j, t);
+                                        self.set_liquid(j, t, generation.saturating_add(1));
                                     }
                                 }
                                 if let Some(c) = self.creep_at.get_mut(i) {
@@ -463,7 +474,10 @@ impl Kerf {
         }
     }
 
-    fn set_liquid(&mut self, i: usize, t: f64) {
+    fn set_liquid(&mut self, i: usize, t: f64, generation: u8) {
+        if let Some(g) = self.generation.get_mut(i) {
+            *g = generation;
+        }
         if let Some(s) = self.state.get_mut(i) {
             *s = LIQUID;
         }
@@ -585,7 +599,7 @@ mod tests {
         let below = plate.index(ix, iy, 1).unwrap_or(0);
         plate.set_open(below, true, None);
         plate.set_open(top, false, Some(1450.0));
-        kerf.set_liquid(top, 0.0);
+        kerf.set_liquid(top, 0.0, 0);
         let jet = Jet {
             x: 0.0,
             y: 0.0,
