@@ -8,7 +8,7 @@
 //! - **Oxygen exposure** `φ`: `exp(−r²/2r_j²)` around the torch axis (the jet, radius `r_j`,
 //!   spreading over the surface); behind it, along the kerf (`|y| ≤ r_j`), the stream deflected
 //!   by the front still reaches it with `φ = exp(−(x_t − x)/L_drag)` — the drag of a real cut.
-//!   The jet clears melt inside the disc `r ≤ r_j`.
+//!   The stream clears melt where `φ ≥ clear_level`.
 //! - **Burning**: the topmost remaining cell of an exposed column burns when its temperature is
 //!   at or above ignition, its burnt fraction rising at `u_ox·φ/dz` (`u_ox`: the oxygen-limited
 //!   speed of the front). Each kilogram of cell burnt releases `f_ox·ΔH_ox`, of which the share
@@ -17,7 +17,7 @@
 //! - **Melt creep**: steel at or above the melting temperature next to the kerf and outside the
 //!   jet melts into the kerf (in the jet it keeps burning: liquid iron oxidises). Liquid spreads
 //!   into a neighbouring open cell outside the jet every `creep_time`, up to `creep_reach` cells
-//!   from its wall; liquid that stays above the FeO freezing point
+//!   from its wall, when the opposite wall is molten too within that reach (the two melts meet); liquid that stays above the FeO freezing point
 //!   for `drain_time` with the kerf open beneath drains away; liquid that cools below it freezes
 //!   and **re-seals** the kerf there.
 //!
@@ -60,6 +60,9 @@ pub struct KerfParams {
     pub drain_time: f64,
     /// Time for melt to creep one cell along the kerf, s (default 0.1, *calibrated*).
     pub creep_time: f64,
+    /// Oxygen exposure `φ` at and above which the stream blows melt out of the kerf (default
+    /// 0.2, *calibrated*: melt is left only where the jet and its drag have passed).
+    pub clear_level: f64,
     /// How many cells melt creeps from the molten wall it came from (default 2 = 1 mm,
     /// *calibrated*: the melt of one wall cell cannot fill a kerf many cells long).
     pub creep_reach: usize,
@@ -81,6 +84,7 @@ impl Default for KerfParams {
             drain_time: 0.5,
             creep_time: 0.1,
             creep_reach: 2,
+            clear_level: 0.2,
         }
     }
 }
@@ -112,6 +116,7 @@ impl KerfParams {
         }
         non_negative("downward_weight", self.downward_weight)?;
         non_negative("drain_time", self.drain_time)?;
+        non_negative("clear_level", self.clear_level)?;
         non_negative("creep_time", self.creep_time)?;
         Ok(())
     }
@@ -270,9 +275,9 @@ impl Kerf {
         spread.max(drag)
     }
 
+    /// Whether the oxygen stream clears melt at `(x, y)`: exposure at or above `clear_level`.
     fn in_jet(&self, jet: &Jet, x: f64, y: f64) -> bool {
-        let r = self.params.jet_radius;
-        jet.oxygen && (x - jet.x).powi(2) + (y - jet.y).powi(2) <= r * r
+        self.exposure(jet, x, y) >= self.params.clear_level
     }
 
     /// Advances the oxidation and the kerf by `dt` s at time `t` (s), after a thermal step.
@@ -458,7 +463,9 @@ impl Kerf {
                                 for j in side.into_iter().flatten() {
                                     let (jx, jy) = (j % nx, (j / nx) % ny);
                                     let (cx, cy) = plate.cell_center(jx, jy);
-                                    if plate.is_open(j) && !self.in_jet(jet, cx, cy) {
+                                    let bridges =
+                                        self.opposite_wall_molten(plate, (ix, iy, iz), (jx, jy));
+                                    if plate.is_open(j) && bridges && !self.in_jet(jet, cx, cy) {
                                         plate.set_open(j, false, Some(temp));
                                         self.set_liquid(j, t, generation.saturating_add(1));
                                     }
@@ -472,6 +479,32 @@ impl Kerf {
                 }
             }
         }
+    }
+
+    /// Whether, looking from liquid cell `from` across the open cell `to`, the kerf's opposite
+    /// wall lies within `creep_reach` further cells and is molten too: only then can the melt of
+    /// the two walls meet and bridge the kerf.
+    fn opposite_wall_molten(
+        &self,
+        plate: &Plate,
+        from: (usize, usize, usize),
+        to: (usize, usize),
+    ) -> bool {
+        let (fx, fy, iz) = from;
+        let (sx, sy) = (to.0 as i64 - fx as i64, to.1 as i64 - fy as i64);
+        for k in 1..=self.params.creep_reach as i64 {
+            let (mx, my) = (to.0 as i64 + k * sx, to.1 as i64 + k * sy);
+            if mx < 0 || my < 0 {
+                return false;
+            }
+            let Some(m) = plate.index(mx as usize, my as usize, iz) else {
+                return false;
+            };
+            if !plate.is_open(m) {
+                return self.is_liquid(m) || plate.temperature_at(m) >= self.params.melt;
+            }
+        }
+        false
     }
 
     fn set_liquid(&mut self, i: usize, t: f64, generation: u8) {
