@@ -39,7 +39,8 @@ pub fn planck(lambda: f64, t_kelvin: f64) -> f64 {
 pub struct FlameLook {
     /// Ring radius on the plate, m (default 2.5 mm, *assumed*: a medium cutting tip).
     pub radius: f64,
-    /// Ring half-width (Gaussian σ across the ring), m (default 0.5 mm, assumed).
+    /// Ring half-width (Gaussian σ across the ring), m (default 0.8 mm, *calibrated*: sets the
+    /// baseline `I_cal`, hence where the controller finds `i* = 0.25`).
     pub half_width: f64,
     /// Half-angle of the hidden part of the ring, rad (default 50°, assumed).
     pub gap: f64,
@@ -52,7 +53,7 @@ impl Default for FlameLook {
     fn default() -> Self {
         Self {
             radius: 2.5e-3,
-            half_width: 0.5e-3,
+            half_width: 0.8e-3,
             gap: 50f64.to_radians(),
             color: [30.0, 150.0, 245.0],
         }
@@ -82,7 +83,7 @@ pub struct CameraParams {
     /// Emissivity of the hot surface (default 0.8, oxidised steel, FLIR/Raytek tables).
     pub emissivity: f64,
     /// Temperature at which the blue channel of a noise-free pixel reaches [`Self::reference_dn`],
-    /// °C: sets the exposure (default 1000 °C, *calibrated* so that the blue layer of the pool
+    /// °C: sets the exposure (default 950 °C, *calibrated* so that the blue layer of the pool
     /// reaches the flame's horseshoe when the surface under the torch nears ignition, and the
     /// default vision parameters then see `s ≈ s*` at chart cutting speeds).
     pub blue_cutoff_temperature: f64,
@@ -112,7 +113,7 @@ impl Default for CameraParams {
             shade: 5.0,
             tint: [0.45, 1.0, 0.9],
             emissivity: 0.8,
-            blue_cutoff_temperature: 1000.0,
+            blue_cutoff_temperature: 950.0,
             reference_dn: 200.0,
             full_well: 10_000.0,
             read_noise: 3.0,
@@ -239,7 +240,7 @@ impl Renderer {
     /// ```
     /// use oxycut::sim::camera::{CameraParams, Renderer};
     /// let r = Renderer::new(CameraParams::default(), 1)?;
-    /// let [red, green, blue] = r.mean_signal(1000.0);
+    /// let [red, green, blue] = r.mean_signal(950.0);
     /// assert!((blue - 200.0).abs() < 1.0 && green > blue && red > blue);
     /// # Ok::<(), oxycut::sim::SimError>(())
     /// ```
@@ -508,7 +509,7 @@ mod tests {
         let cut = |c| r.cutoff_temperature(c, 200.0).unwrap_or(f64::NAN);
         let (red, green, blue) = (cut(0), cut(1), cut(2));
         assert!(red < green && green < blue, "{red} {green} {blue}");
-        assert!((blue - 1000.0).abs() <= 1.0);
+        assert!((blue - 950.0).abs() <= 1.0);
         Ok(())
     }
 

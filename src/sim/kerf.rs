@@ -41,7 +41,8 @@ pub struct KerfParams {
     /// `r_j`, jet radius, m (default 0.75 mm: the notes' 1.5 mm kerf). Finite, > 0.
     pub jet_radius: f64,
     /// `L_drag`, decay length of the oxygen reaching the front behind the jet, m (default
-    /// 1.5 mm, *calibrated*: the drag lines of chart-speed cuts trail the jet by ≈1–2 mm).
+    /// 1 mm, *calibrated*: drag lines of chart-speed cuts trail the jet by ≈1–2 mm; longer drag
+    /// lifts the modelled oxygen-supply limit of the 0.375 in plate above 3.2 cm/s).
     pub drag_length: f64,
     /// `ΔH_ox`, heat of oxidation, J/kg Fe (default 4.87e6: Fe → FeO, thermochemistry tables).
     pub heat_of_oxidation: f64,
@@ -76,7 +77,7 @@ impl Default for KerfParams {
             freeze: 1377.0,
             burn_speed: 0.25,
             jet_radius: 0.75e-3,
-            drag_length: 1.5e-3,
+            drag_length: 1.0e-3,
             heat_of_oxidation: 4.87e6,
             oxidised_fraction: 0.7,
             heat_share: 0.8,
