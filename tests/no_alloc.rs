@@ -30,8 +30,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: tests that count run one at a time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn steady_state_analysis_allocates_nothing() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let frames: Vec<_> = (0..6u32)
         .map(|k| {
             SyntheticPool {
@@ -71,4 +75,43 @@ fn steady_state_analysis_allocates_nothing() {
 fn analyzer_is_send_and_sync() {
     fn assert_send_sync<T: Send + Sync>() {}
     assert_send_sync::<FrameAnalyzer>();
+}
+
+fn pool(w: u32, h: u32, radius: f64) -> image::RgbImage {
+    SyntheticPool {
+        center: (320.0, 240.0),
+        radius,
+        sparks: vec![Spark {
+            x: 410.0,
+            y: 240.0,
+            length: 9.0,
+            angle: 0.3,
+        }],
+        ..SyntheticPool::default()
+    }
+    .render(w, h)
+}
+
+#[test]
+fn smaller_frames_after_a_larger_one_allocate_nothing() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let cal = Calibration {
+        centroid: Centroid::new(320.0, 240.0),
+        baseline: 20.0,
+    };
+    let mut analyzer =
+        FrameAnalyzer::new(VisionParams::default(), cal).unwrap_or_else(|e| panic!("{e}"));
+    let mut out = PoolFeatures::default();
+    analyzer.analyze_into(&pool(1280, 960, 90.0), &mut out);
+    let frames = [
+        pool(640, 480, 40.0),
+        pool(800, 600, 60.0),
+        pool(640, 480, 20.0),
+    ];
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for frame in &frames {
+        analyzer.analyze_into(frame, &mut out);
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0);
+    assert!(out.pool_found());
 }

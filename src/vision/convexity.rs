@@ -347,14 +347,29 @@ impl PoolFinder {
             }
         }
         let (_, distance) = best?;
-        convex_hull_into(&self.best, &mut self.scratch, &mut self.hull);
-        let (area, hull_area) = (contour_area(&self.best), contour_area(&self.hull));
-        Some(PoolShape {
-            contour_area: area,
-            hull_area,
-            convexity: area / hull_area,
+        Some(pool_shape(
+            &self.best,
+            &mut self.scratch,
+            &mut self.hull,
             distance,
-        })
+        ))
+    }
+}
+
+/// The chosen contour's measures (paper §5 B): its hull into `hull`, `|K|`, `|conv K|`, `c`.
+fn pool_shape(
+    contour: &[Pixel],
+    scratch: &mut Vec<Pixel>,
+    hull: &mut Vec<Pixel>,
+    distance: f64,
+) -> PoolShape {
+    convex_hull_into(contour, scratch, hull);
+    let (area, hull_area) = (contour_area(contour), contour_area(hull));
+    PoolShape {
+        contour_area: area,
+        hull_area,
+        convexity: area / hull_area,
+        distance,
     }
 }
 
@@ -517,14 +532,12 @@ impl PoolSearch {
         }
 
         let best = best?;
-        convex_hull_into(&self.best, &mut self.scratch, &mut self.hull);
-        let (area, hull_area) = (contour_area(&self.best), contour_area(&self.hull));
-        Some(PoolShape {
-            contour_area: area,
-            hull_area,
-            convexity: area / hull_area,
-            distance: best.distance,
-        })
+        Some(pool_shape(
+            &self.best,
+            &mut self.scratch,
+            &mut self.hull,
+            best.distance,
+        ))
     }
 
     /// The selected pool's outer contour `K` after [`find`](Self::find) (empty without a pool).
