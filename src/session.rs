@@ -297,6 +297,8 @@ pub struct CuttingSession {
     /// A fixed control-phase speed replacing the controller's output (m/s), for open-loop
     /// comparison runs (paper §7 "slow" and "fast" cuts).
     constant_speed: Option<f64>,
+    /// Speed of the latest control command, m/s (0 before the first control tick).
+    commanded_speed: f64,
 }
 
 impl CuttingSession {
@@ -348,6 +350,7 @@ impl CuttingSession {
             acceleration: None,
             analyzed: false,
             constant_speed: None,
+            commanded_speed: 0.0,
         })
     }
 
@@ -620,6 +623,7 @@ impl CuttingSession {
         self.phase = Phase::Control;
         self.controller.reset();
         self.acceleration = None;
+        self.commanded_speed = 0.0;
         if let Some(t) = self.last_t {
             // last_t is finite (checked on every frame), which is all start_at requires.
             let _ = self.controller.start_at(t);
@@ -630,7 +634,7 @@ impl CuttingSession {
     fn control(&mut self, frame: Frame<'_>, dt: f64) -> Result<(), Fault> {
         let t = frame.timestamp;
         // The torch moved at the previous command's speed since the last frame.
-        self.position += self.control_speed() * dt;
+        self.position += self.commanded_speed * dt;
         self.analyze(frame)?;
         let s = self.features.state;
         let sup = self.params.supervisor;
@@ -652,6 +656,7 @@ impl CuttingSession {
             .constant_speed
             .is_none()
             .then_some(command.acceleration);
+        self.commanded_speed = self.control_speed();
         if !self.position.is_finite() {
             return Err(Fault::NonFinite { what: "position" });
         }

@@ -553,6 +553,9 @@ fn constant_speed_replaces_the_controller_and_keeps_the_supervisor() {
     assert!(control
         .iter()
         .all(|s| s.velocity == 0.015 && s.acceleration.is_none()));
+    // The torch stood still until the first control command, then moved at 1.5 cm/s.
+    assert_eq!(control[0].position, 0.0);
+    assert!((control[1].position - 0.015 / FPS).abs() < 1e-15);
     assert!(
         CuttingSession::new(params(Conditioning::Frames(2)), path(0.001))
             .and_then(|s| s.with_constant_speed(-1.0))
