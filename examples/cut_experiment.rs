@@ -13,16 +13,28 @@
 //! `thickness_in,mode,success_ratio,mean_speed,cut_time,preheat_detected,ignition_reached`; SI
 //! units, times on the session clock) and `DIR/<mode>_<thickness_in>.csv`, the telemetry of each
 //! run (the `replay` header). Default DIR: `target/cut_experiment`.
+//!
+//! Also draws two figures with `plotters` (text in the bundled `assets/DejaVuSans.ttf`):
+//! `DIR/plots_<thickness_in>.png`, the controlled run of each plate (the paper's Fig. 8: pool
+//! convexity and intensity, then combustion state, position, speed and acceleration, over the
+//! control phase), and `DIR/cuts.png`, the nine plates seen from above against a backlight (the
+//! paper's backlit plates: light only where the kerf goes through).
 
-use std::path::PathBuf;
+use std::error::Error;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Parser;
+use oxycut::session::Phase;
 use oxycut::sim::experiment::{
     run_cut, ExperimentParams, Mode, RunResult, SUMMARY_HEADER, THICKNESSES_IN,
 };
-use oxycut::telemetry::{CsvTelemetry, TelemetrySink};
+use oxycut::telemetry::{CsvTelemetry, Sample, TelemetrySink};
+use plotters::prelude::*;
 use rayon::prelude::*;
+
+/// The figures' font (DejaVu Sans, Bitstream Vera license: `assets/LICENSE-DejaVu.txt`).
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Reruns the paper's cutting experiment on the simulator.
 #[derive(Parser, Debug)]
@@ -36,8 +48,10 @@ struct Args {
     quick: bool,
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), Box<dyn Error>> {
     let args = Args::parse();
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| "the bundled font assets/DejaVuSans.ttf is invalid")?;
     std::fs::create_dir_all(&args.out)?;
     let params = if args.quick {
         ExperimentParams::quick()
@@ -81,8 +95,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "kerf[mm]",
         "sealed"
     );
-    for r in results {
-        let r = r?;
+    let results: Vec<RunResult> = results.into_iter().collect::<Result<_, _>>()?;
+    for r in &results {
         let s = &r.summary;
         summary.push_str(&s.csv_row());
         summary.push('\n');
@@ -111,10 +125,319 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     std::fs::write(args.out.join("summary.csv"), summary)?;
+    let control = &params.session.control;
+    for r in results
+        .iter()
+        .filter(|r| r.summary.mode == Mode::Controlled)
+    {
+        plot_controlled(
+            &args
+                .out
+                .join(format!("plots_{}.png", r.summary.thickness_in)),
+            r,
+            control.v_max,
+            control.a_max,
+        )?;
+    }
+    plot_cuts(
+        &args.out.join("cuts.png"),
+        &results,
+        params.rig.plate.cell,
+        params.path_length,
+    )?;
     println!(
         "wrote {} in {:.1} s",
         args.out.display(),
         start.elapsed().as_secs_f64()
     );
+    Ok(())
+}
+
+/// Contiguous runs of `(t, y)` where `f` has a value (a gap where it is `None`).
+fn segments(
+    samples: &[&Sample],
+    t0: f64,
+    f: impl Fn(&Sample) -> Option<f64>,
+) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for s in samples {
+        match f(s) {
+            Some(y) if y.is_finite() => out.last_mut().expect("non-empty").push((s.t - t0, y)),
+            _ => {
+                if !out.last().expect("non-empty").is_empty() {
+                    out.push(Vec::new());
+                }
+            }
+        }
+    }
+    out.retain(|seg| !seg.is_empty());
+    out
+}
+
+/// The paper's Fig. 8 for one controlled run: top, pool convexity `c` and intensity `i` with
+/// their references (dashed); bottom, combustion state `s` with `s*` (dashed), position / its
+/// maximum, `v / v_max` and `a / a_max`, all over the control phase.
+fn plot_controlled(
+    path: &Path,
+    r: &RunResult,
+    v_max: f64,
+    a_max: f64,
+) -> Result<(), Box<dyn Error>> {
+    let ctl: Vec<&Sample> = r
+        .samples
+        .iter()
+        .filter(|s| s.phase == Phase::Control)
+        .collect();
+    let (Some(first), Some(last)) = (ctl.first(), ctl.last()) else {
+        return Ok(());
+    };
+    let t0 = first.t;
+    let t_end = (last.t - t0).max(1e-3);
+    let root = BitMapBackend::new(path, (1100, 850)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(
+        &format!(
+            "{:.3} in plate, vision control: mean {:.2} cm/s, success ratio {:.2}",
+            r.summary.thickness_in,
+            100.0 * r.summary.mean_speed,
+            r.summary.success_ratio
+        ),
+        ("sans-serif", 24),
+    )?;
+    let panels = root.split_evenly((2, 1));
+    let green = RGBColor(0, 140, 0);
+    let orange = RGBColor(230, 120, 0);
+    let dashed = |c: &RGBColor, y: f64| {
+        DashedLineSeries::new(vec![(0.0, y), (t_end, y)], 10, 6, c.stroke_width(2))
+    };
+    let legend = |c: RGBColor| {
+        move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+    };
+    let time_label = "time since the start of cutting [s]";
+    // One decimal, and no "-0.0".
+    let tick = |v: &f64| format!("{:.1}", if v.abs() < 1e-9 { 0.0 } else { *v });
+
+    // Top: convexity and intensity.
+    let (c_ref, i_ref) = (first.convexity_ref, first.intensity_ref);
+    let conv = segments(&ctl, t0, |s| s.convexity);
+    let inten = segments(&ctl, t0, |s| s.intensity);
+    let y_top = conv
+        .iter()
+        .chain(&inten)
+        .flatten()
+        .map(|p| p.1)
+        .fold(1.0_f64, f64::max)
+        * 1.05;
+    let mut top = ChartBuilder::on(&panels[0])
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .caption("Pool convexity and intensity", ("sans-serif", 20))
+        .build_cartesian_2d(0.0..t_end, 0.0..y_top)?;
+    top.configure_mesh()
+        .x_desc(time_label)
+        .y_desc("convexity c, intensity i")
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()?;
+    top.draw_series(
+        conv.into_iter()
+            .map(|seg| PathElement::new(seg, BLUE.stroke_width(2))),
+    )?
+    .label("convexity c")
+    .legend(legend(BLUE));
+    top.draw_series(dashed(&BLUE, c_ref))?
+        .label(format!("c* = {c_ref:.2}"))
+        .legend(legend(RGBColor(140, 140, 255)));
+    top.draw_series(
+        inten
+            .into_iter()
+            .map(|seg| PathElement::new(seg, RED.stroke_width(2))),
+    )?
+    .label("intensity i")
+    .legend(legend(RED));
+    top.draw_series(dashed(&RED, i_ref))?
+        .label(format!("i* = {i_ref:.2}"))
+        .legend(legend(RGBColor(240, 150, 150)));
+    top.configure_series_labels()
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::MiddleRight)
+        .draw()?;
+
+    // Bottom: state, position, speed, acceleration.
+    let s_ref = first.state_ref;
+    let p_max = ctl
+        .iter()
+        .map(|s| s.position)
+        .fold(0.0_f64, f64::max)
+        .max(1e-9);
+    let state = segments(&ctl, t0, |s| s.state);
+    let pos = segments(&ctl, t0, |s| Some(s.position / p_max));
+    let vel = segments(&ctl, t0, |s| Some(s.velocity / v_max));
+    let acc = segments(&ctl, t0, |s| s.acceleration.map(|a| a / a_max));
+    let all = || {
+        state
+            .iter()
+            .chain(&pos)
+            .chain(&vel)
+            .chain(&acc)
+            .flatten()
+            .map(|p| p.1)
+    };
+    let y_lo = all().fold(-1.0_f64, f64::min) * 1.05;
+    let y_hi = all().fold(1.0_f64, f64::max) * 1.05;
+    let mut bottom = ChartBuilder::on(&panels[1])
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .caption("Combustion state and motion", ("sans-serif", 20))
+        .build_cartesian_2d(0.0..t_end, y_lo..y_hi)?;
+    bottom
+        .configure_mesh()
+        .x_desc(time_label)
+        .y_desc("normalised value")
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()?;
+    bottom
+        .draw_series(
+            state
+                .into_iter()
+                .map(|seg| PathElement::new(seg, BLACK.stroke_width(2))),
+        )?
+        .label("state s")
+        .legend(legend(BLACK));
+    bottom
+        .draw_series(dashed(&BLACK, s_ref))?
+        .label(format!("s* = {s_ref:.2}"))
+        .legend(legend(RGBColor(150, 150, 150)));
+    bottom
+        .draw_series(
+            pos.into_iter()
+                .map(|seg| PathElement::new(seg, green.stroke_width(2))),
+        )?
+        .label(format!("position / {:.0} mm", 1e3 * p_max))
+        .legend(legend(green));
+    bottom
+        .draw_series(
+            vel.into_iter()
+                .map(|seg| PathElement::new(seg, BLUE.stroke_width(2))),
+        )?
+        .label(format!("v / v_max ({:.0} cm/s)", 100.0 * v_max))
+        .legend(legend(BLUE));
+    bottom
+        .draw_series(
+            acc.into_iter()
+                .map(|seg| PathElement::new(seg, orange.stroke_width(1))),
+        )?
+        .label(format!("a / a_max ({:.1} cm/s²)", 100.0 * a_max))
+        .legend(legend(orange));
+    bottom
+        .configure_series_labels()
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// The backlit plates (paper §7): each plate from above, dark, light where the kerf goes
+/// through the whole thickness; one strip per run, the band around the path, with a scale of
+/// the path length underneath.
+fn plot_cuts(
+    path: &Path,
+    results: &[RunResult],
+    cell: f64,
+    path_length: f64,
+) -> Result<(), Box<dyn Error>> {
+    const PX: i32 = 5; // pixels per cell
+    const LABEL_W: i32 = 200;
+    const TITLE_H: i32 = 50;
+    const GAP: i32 = 12;
+    const SCALE_H: i32 = 80;
+    let Some(first) = results.first() else {
+        return Ok(());
+    };
+    let (nx, ny) = first.grid;
+    let half_rows = (ny / 2).min(8);
+    let rows = 2 * half_rows;
+    let strip_h = rows as i32 * PX;
+    let width = LABEL_W + nx as i32 * PX + 30;
+    let height = TITLE_H + results.len() as i32 * (strip_h + GAP) + SCALE_H;
+    let root = BitMapBackend::new(path, (width as u32, height as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let text = |size: u32| ("sans-serif", size).into_font().color(&BLACK);
+    root.draw(&Text::new(
+        format!(
+            "Backlit plates: light where the kerf goes through ({:.0} mm wide band around the path)",
+            1e3 * cell * rows as f64
+        ),
+        (10, 14),
+        text(20),
+    ))?;
+    let plate = RGBColor(28, 28, 34);
+    let light = RGBColor(255, 244, 190);
+    for (k, r) in results.iter().enumerate() {
+        let (nx, ny) = r.grid;
+        let y0 = TITLE_H + k as i32 * (strip_h + GAP);
+        root.draw(&Text::new(
+            format!("{:.3} in {}", r.summary.thickness_in, r.summary.mode.name()),
+            (10, y0 + strip_h / 2 - 20),
+            text(18),
+        ))?;
+        root.draw(&Text::new(
+            format!("success {:.2}", r.summary.success_ratio),
+            (10, y0 + strip_h / 2 + 2),
+            ("sans-serif", 15).into_font().color(&RGBColor(90, 90, 90)),
+        ))?;
+        root.draw(&Rectangle::new(
+            [(LABEL_W, y0), (LABEL_W + nx as i32 * PX, y0 + strip_h)],
+            plate.filled(),
+        ))?;
+        let mid = ny / 2;
+        for (row, iy) in (mid.saturating_sub(half_rows)..(mid + half_rows).min(ny)).enumerate() {
+            for ix in 0..nx {
+                if r.through[iy * nx + ix] {
+                    let x = LABEL_W + ix as i32 * PX;
+                    let y = y0 + row as i32 * PX;
+                    root.draw(&Rectangle::new([(x, y), (x + PX, y + PX)], light.filled()))?;
+                }
+            }
+        }
+    }
+    // Path-length scale under the strips: 0 at the path's start, ticks every 10 mm.
+    let (c0, c1) = first.path_columns;
+    let x_of = |mm: f64| {
+        LABEL_W
+            + (c0 as f64 * PX as f64 + mm * 1e-3 / path_length * (c1 - c0) as f64 * PX as f64)
+                as i32
+    };
+    let ys = TITLE_H + results.len() as i32 * (strip_h + GAP) + 6;
+    root.draw(&PathElement::new(
+        vec![(x_of(0.0), ys), (x_of(1e3 * path_length), ys)],
+        BLACK.stroke_width(2),
+    ))?;
+    let mut mm = 0.0;
+    while mm <= 1e3 * path_length + 1e-6 {
+        let x = x_of(mm);
+        root.draw(&PathElement::new(
+            vec![(x, ys), (x, ys + 10)],
+            BLACK.stroke_width(2),
+        ))?;
+        root.draw(&Text::new(format!("{mm:.0}"), (x - 8, ys + 14), text(15)))?;
+        mm += 10.0;
+    }
+    root.draw(&Text::new(
+        "path length [mm] (path start to end; the plate extends beyond it on both sides)",
+        (LABEL_W, ys + 40),
+        text(16),
+    ))?;
+    root.present()?;
     Ok(())
 }
