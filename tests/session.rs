@@ -298,35 +298,25 @@ fn automatic_conditioning_waits_for_the_pool() {
     assert_eq!(first_control, Some(20));
 }
 
+/// A camera that fails with `kind` after the 8 frames of `script(3)`: aborts safely with it.
+fn camera_fails(kind: ErrorKind) -> Run {
+    let mut shots = script(3);
+    shots.push(Shot::Error(kind));
+    let r = run(shots);
+    assert!(matches!(fault(&r), Fault::Camera { kind: k, .. } if *k == kind));
+    assert_safe_stop(&r, Phase::Aborted);
+    r
+}
+
 #[test]
 fn camera_error_aborts() {
-    let mut shots = script(3);
-    shots.push(Shot::Error(ErrorKind::Disconnected));
-    let r = run(shots);
-    assert!(matches!(
-        fault(&r),
-        Fault::Camera {
-            kind: ErrorKind::Disconnected,
-            ..
-        }
-    ));
-    assert_safe_stop(&r, Phase::Aborted);
+    let r = camera_fails(ErrorKind::Disconnected);
     assert_eq!(r.samples.len(), 9);
 }
 
 #[test]
 fn camera_timeout_aborts_in_run_and_watchdog_aborts_in_tick() {
-    let mut shots = script(3);
-    shots.push(Shot::Error(ErrorKind::Timeout));
-    let r = run(shots);
-    assert!(matches!(
-        fault(&r),
-        Fault::Camera {
-            kind: ErrorKind::Timeout,
-            ..
-        }
-    ));
-    assert_safe_stop(&r, Phase::Aborted);
+    camera_fails(ErrorKind::Timeout);
 
     let mut session = CuttingSession::new(params(Conditioning::Frames(0)), path(1.0))
         .unwrap_or_else(|e| panic!("{e}"));
