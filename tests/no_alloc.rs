@@ -33,6 +33,15 @@ static GLOBAL: Counting = Counting;
 /// The counter is global: tests that count run one at a time.
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// An analyzer with the flame at the centre of a 640×480 frame.
+fn analyzer() -> FrameAnalyzer {
+    let cal = Calibration {
+        centroid: Centroid::new(320.0, 240.0),
+        baseline: 20.0,
+    };
+    FrameAnalyzer::new(VisionParams::default(), cal).unwrap_or_else(|e| panic!("{e}"))
+}
+
 #[test]
 fn steady_state_analysis_allocates_nothing() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
@@ -52,12 +61,7 @@ fn steady_state_analysis_allocates_nothing() {
             .render(640, 480)
         })
         .collect();
-    let cal = Calibration {
-        centroid: Centroid::new(320.0, 240.0),
-        baseline: 20.0,
-    };
-    let mut analyzer =
-        FrameAnalyzer::new(VisionParams::default(), cal).unwrap_or_else(|e| panic!("{e}"));
+    let mut analyzer = analyzer();
     let mut out = PoolFeatures::default();
     // Warm-up: the largest pool first sizes every buffer.
     analyzer.analyze_into(&frames[5], &mut out);
@@ -95,12 +99,7 @@ fn pool(w: u32, h: u32, radius: f64) -> image::RgbImage {
 #[test]
 fn smaller_frames_after_a_larger_one_allocate_nothing() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let cal = Calibration {
-        centroid: Centroid::new(320.0, 240.0),
-        baseline: 20.0,
-    };
-    let mut analyzer =
-        FrameAnalyzer::new(VisionParams::default(), cal).unwrap_or_else(|e| panic!("{e}"));
+    let mut analyzer = analyzer();
     let mut out = PoolFeatures::default();
     analyzer.analyze_into(&pool(1280, 960, 90.0), &mut out);
     let frames = [
