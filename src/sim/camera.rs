@@ -174,6 +174,7 @@ pub struct Renderer {
     /// Mean DN per channel at each whole °C, 0..=3000.
     table: Vec<[f32; 3]>,
     display: Vec<f32>,
+    previous: Vec<f32>,
     cols: Vec<f64>,
     rows: Vec<f64>,
     seed: u64,
@@ -224,6 +225,7 @@ impl Renderer {
             params,
             table,
             display: Vec::new(),
+            previous: Vec::new(),
             cols: Vec::new(),
             rows: Vec::new(),
             seed,
@@ -373,8 +375,11 @@ impl Renderer {
     }
 
     /// Display temperature per column: the topmost remaining cell; a column cut through shows
-    /// the glow of its kerf walls (a narrow slot radiates at about the wall temperature).
+    /// the glow of its kerf walls (a narrow slot radiates at about the mean temperature of the
+    /// walls around it, up to `SLOT_REACH` cells away). Each fill pass reads only the previous
+    /// pass, so a hot spot cannot smear along the slot.
     fn update_display(&mut self, plate: &Plate) {
+        const SLOT_REACH: usize = 4;
         let (nx, ny, _) = plate.dims();
         let ambient = plate.params().ambient as f32;
         self.display.clear();
@@ -385,35 +390,34 @@ impl Renderer {
                     .map_or(f32::NAN, |t| t as f32)
             })
         }));
-        for _ in 0..4 {
+        for _ in 0..SLOT_REACH {
+            self.previous.clone_from(&self.display);
+            let previous = &self.previous;
+            let at = |x: usize, y: usize| {
+                (x < nx && y < ny)
+                    .then(|| previous.get(y * nx + x).copied())
+                    .flatten()
+                    .filter(|t| !t.is_nan())
+            };
             let mut changed = false;
-            for iy in 0..ny {
-                for ix in 0..nx {
-                    let k = iy * nx + ix;
-                    if !self.display.get(k).is_some_and(|t| t.is_nan()) {
-                        continue;
-                    }
-                    let mut best = f32::NAN;
-                    for (jx, jy) in [
-                        (ix.wrapping_sub(1), iy),
-                        (ix + 1, iy),
-                        (ix, iy.wrapping_sub(1)),
-                        (ix, iy + 1),
-                    ] {
-                        if jx < nx && jy < ny {
-                            if let Some(&t) = self.display.get(jy * nx + jx) {
-                                if !t.is_nan() && (best.is_nan() || t > best) {
-                                    best = t;
-                                }
-                            }
-                        }
-                    }
-                    if !best.is_nan() {
-                        if let Some(d) = self.display.get_mut(k) {
-                            *d = best;
-                            changed = true;
-                        }
-                    }
+            for (k, d) in self.display.iter_mut().enumerate() {
+                if !d.is_nan() {
+                    continue;
+                }
+                let (ix, iy) = (k % nx, k / nx);
+                let walls = [
+                    at(ix.wrapping_sub(1), iy),
+                    at(ix + 1, iy),
+                    at(ix, iy.wrapping_sub(1)),
+                    at(ix, iy + 1),
+                ];
+                let (sum, n) = walls
+                    .iter()
+                    .flatten()
+                    .fold((0.0f32, 0u32), |(s, n), &t| (s + t, n + 1));
+                if n > 0 {
+                    *d = sum / n as f32;
+                    changed = true;
                 }
             }
             if !changed {

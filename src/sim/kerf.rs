@@ -328,8 +328,9 @@ impl Kerf {
                     continue;
                 };
                 match self.state.get(i).copied() {
-                    // Melt that reaches the jet burns like the steel it came from.
-                    Some(LIQUID) if self.in_jet(jet, x, y) => {
+                    // Melt, and frozen melt, that the jet reaches burns like the steel it came
+                    // from (the jet re-cuts dross).
+                    Some(LIQUID | SEALED) if self.in_jet(jet, x, y) => {
                         if let Some(s) = self.state.get_mut(i) {
                             *s = SOLID;
                         }
@@ -380,7 +381,10 @@ impl Kerf {
                         }
                     }
                 } else {
-                    plate.add_energy(i, heat);
+                    // The last sliver of a column: nothing is left to hold it or to take the
+                    // heat, the jet blows it out with the slag.
+                    self.open(plate, i);
+                    continue;
                 }
                 if self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12 {
                     self.open(plate, i);
@@ -413,9 +417,14 @@ impl Kerf {
                         continue;
                     }
                     let temp = plate.temperature_at(i);
-                    let state = self.state.get(i).copied().unwrap_or(SEALED);
-                    if state == SEALED || (state == SOLID && temp < hot) {
+                    let mut state = self.state.get(i).copied().unwrap_or(SEALED);
+                    if (state == SEALED && temp < p.melt) || (state == SOLID && temp < hot) {
                         continue;
+                    }
+                    if state == SEALED {
+                        // Frozen melt heated past the melting point melts again.
+                        self.set_liquid(i, t, 0);
+                        state = LIQUID;
                     }
                     let (x, y) = plate.cell_center(ix, iy);
                     let side = [
@@ -443,7 +452,15 @@ impl Kerf {
                                 }
                                 continue;
                             }
-                            if self.in_jet(jet, x, y) {
+                            let above = iz.checked_sub(1).and_then(|z| plate.index(ix, iy, z));
+                            let below = plate.index(ix, iy, iz + 1);
+                            let held = side
+                                .iter()
+                                .chain([&above, &below])
+                                .flatten()
+                                .any(|&j| !plate.is_open(j));
+                            if !held || self.in_jet(jet, x, y) {
+                                // Blown out, or nothing left to hold it: it falls out.
                                 self.open(plate, i);
                                 continue;
                             }
