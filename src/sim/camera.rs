@@ -175,8 +175,8 @@ pub struct Renderer {
     table: Vec<[f32; 3]>,
     display: Vec<f32>,
     previous: Vec<f32>,
-    cols: Vec<f64>,
-    rows: Vec<f64>,
+    cols: Vec<Option<(usize, usize, f32)>>,
+    rows: Vec<Option<(usize, usize, f32)>>,
     seed: u64,
 }
 
@@ -289,30 +289,32 @@ impl Renderer {
             p.torch_pixel.0 * f64::from(p.width),
             p.torch_pixel.1 * f64::from(p.height),
         );
-        // Pixel centre → fractional cell-centre coordinates.
+        // Pixel centre → the two cells it interpolates between and the weight of the second,
+        // per image column and row (`None`: off the plate, ambient).
+        let taps = |f: f64, n: usize| -> Option<(usize, usize, f32)> {
+            if !(-0.5..=n as f64 - 0.5).contains(&f) {
+                return None;
+            }
+            let f = f.max(0.0);
+            let i = (f as usize).min(n - 1); // `as` truncates: the floor for f ≥ 0
+            Some((i, (i + 1).min(n - 1), (f - i as f64).clamp(0.0, 1.0) as f32))
+        };
         self.cols.clear();
         self.cols.extend((0..p.width).map(|u| {
             let x = torch.0 + (f64::from(u) - u0) / p.scale;
-            x / h - 0.5
+            taps(x / h - 0.5, nx)
         }));
         self.rows.clear();
         self.rows.extend((0..p.height).map(|v| {
             let y = torch.1 + (f64::from(v) - v0) / p.scale;
-            y / h + (ny / 2) as f64
+            taps(y / h + (ny / 2) as f64, ny)
         }));
         let ambient = plate.params().ambient as f32;
         let display = &self.display;
-        let sample = |fx: f64, fy: f64| -> f32 {
-            if fx < -0.5 || fy < -0.5 || fx > nx as f64 - 0.5 || fy > ny as f64 - 0.5 {
+        let sample = |col: Option<(usize, usize, f32)>, row: Option<(usize, usize, f32)>| -> f32 {
+            let (Some((ix, jx, ax)), Some((iy, jy, ay))) = (col, row) else {
                 return ambient;
-            }
-            let (x0, y0) = (fx.floor().max(0.0), fy.floor().max(0.0));
-            let (ax, ay) = (
-                (fx - x0).clamp(0.0, 1.0) as f32,
-                (fy - y0).clamp(0.0, 1.0) as f32,
-            );
-            let (ix, iy) = (x0 as usize, y0 as usize);
-            let (jx, jy) = ((ix + 1).min(nx - 1), (iy + 1).min(ny - 1));
+            };
             let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
             let top = at(ix, iy) + (at(jx, iy) - at(ix, iy)) * ax;
             let bottom = at(ix, jy) + (at(jx, jy) - at(ix, jy)) * ax;
@@ -325,10 +327,10 @@ impl Renderer {
         let width = p.width as usize;
         for (k, px) in out.pixels_mut().enumerate() {
             let (u, v) = (k % width, k / width);
-            let (Some(&fx), Some(&fy)) = (self.cols.get(u), self.rows.get(v)) else {
+            let (Some(&col), Some(&row)) = (self.cols.get(u), self.rows.get(v)) else {
                 continue;
             };
-            let t = f64::from(sample(fx, fy));
+            let t = f64::from(sample(col, row));
             let mut s = if t > 350.0 {
                 self.mean_signal(t)
             } else {
@@ -365,7 +367,8 @@ impl Renderer {
                 let electrons = mean * prnu / gain;
                 let sigma = (electrons + p.read_noise * p.read_noise).sqrt();
                 let e = electrons + sigma * normal(hash(seed, k as u64, c as u64 + 1));
-                *o = (e * gain).round().clamp(0.0, 255.0) as u8;
+                // Round half up (values ≥ 0 after the clamp; `as` truncates, no libm call).
+                *o = (e * gain + 0.5).clamp(0.0, 255.0) as u8;
             }
             px.0 = rgb;
         }

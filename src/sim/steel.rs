@@ -197,7 +197,9 @@ type Property = Box<dyn Fn(f64) -> f64>;
 /// Linear interpolation in a table sampled at integer positions; clamps outside.
 fn lerp_table(table: &[f64], x: f64) -> f64 {
     let last = table.len().saturating_sub(1);
-    let i = (x.floor().max(0.0) as usize).min(last);
+    // `as` truncates, which is the floor for x ≥ 0 (NaN saturates to 0) and, unlike
+    // `f64::floor` on baseline x86-64, is not a libm call: this runs for every cell every step.
+    let i = (x.max(0.0) as usize).min(last);
     let f = (x - i as f64).clamp(0.0, 1.0);
     match (table.get(i), table.get(i + 1)) {
         (Some(&a), Some(&b)) => a + (b - a) * f,

@@ -377,37 +377,64 @@ impl Plate {
         let inv_z2 = 1.0 / (DENSITY * self.dz * self.dz);
         self.rate.fill(0.0);
         let (temp, cond, open, rate) = (&self.temp, &self.cond, &self.open, &mut self.rate);
-        // Conduction: each face once, added to one side and taken from the other.
-        let mut face = |i: usize, j: usize, scale: f64| {
-            if let (Some(false), Some(false)) = (open.get(i), open.get(j)) {
-                let (ki, kj) = (cond.get(i).copied(), cond.get(j).copied());
-                let (ti, tj) = (temp.get(i).copied(), temp.get(j).copied());
-                if let (Some(ki), Some(kj), Some(ti), Some(tj)) = (ki, kj, ti, tj) {
-                    let k = 2.0 * ki * kj / (ki + kj);
-                    let f = k * (tj - ti) * scale;
-                    if let Some(r) = rate.get_mut(i) {
-                        *r += f;
-                    }
-                    if let Some(r) = rate.get_mut(j) {
-                        *r -= f;
-                    }
-                }
-            }
-        };
+        let plane = nx * ny;
+        // Conduction, each face once: what one side gains the other loses (row slices, no
+        // per-face bounds checks: this loop is most of the simulator's time).
         for iz in 0..nz {
             for iy in 0..ny {
-                let row = (iz * ny + iy) * nx;
-                for ix in 0..nx.saturating_sub(1) {
-                    face(row + ix, row + ix + 1, inv_h2);
-                }
-                if iy + 1 < ny {
-                    for ix in 0..nx {
-                        face(row + ix, row + nx + ix, inv_h2);
+                let a = (iz * ny + iy) * nx;
+                let row = a..a + nx;
+                let (Some(ta), Some(ka), Some(oa)) = (
+                    temp.get(row.clone()),
+                    cond.get(row.clone()),
+                    open.get(row.clone()),
+                ) else {
+                    continue;
+                };
+                if let Some(ra) = rate.get_mut(row.clone()) {
+                    // Along x: cell ix gains f(ix) through its right face, loses f(ix − 1).
+                    let mut left = 0.0;
+                    let next = ta.iter().zip(ka).zip(oa).skip(1).map(Some).chain([None]);
+                    for ((((r, &ti), &ki), &oi), right) in
+                        ra.iter_mut().zip(ta).zip(ka).zip(oa).zip(next)
+                    {
+                        let f = match right {
+                            Some(((&tj, &kj), &oj)) => face_flux(ti, tj, ki, kj, oi || oj) * inv_h2,
+                            None => 0.0,
+                        };
+                        *r += f - left;
+                        left = f;
                     }
                 }
-                if iz + 1 < nz {
-                    for ix in 0..nx {
-                        face(row + ix, row + nx * ny + ix, inv_z2);
+                for (offset, scale, exists) in
+                    [(nx, inv_h2, iy + 1 < ny), (plane, inv_z2, iz + 1 < nz)]
+                {
+                    if !exists {
+                        continue;
+                    }
+                    let b = a + offset;
+                    let other = b..b + nx;
+                    let (Some(tb), Some(kb), Some(ob)) = (
+                        temp.get(other.clone()),
+                        cond.get(other),
+                        open.get(b..b + nx),
+                    ) else {
+                        continue;
+                    };
+                    let (low, high) = rate.split_at_mut(b);
+                    let (Some(ra), Some(rb)) = (low.get_mut(row.clone()), high.get_mut(..nx))
+                    else {
+                        continue;
+                    };
+                    for (((ra, rb), (&ti, &tj)), ((&ki, &kj), (&oi, &oj))) in ra
+                        .iter_mut()
+                        .zip(rb.iter_mut())
+                        .zip(ta.iter().zip(tb))
+                        .zip(ka.iter().zip(kb).zip(oa.iter().zip(ob)))
+                    {
+                        let f = face_flux(ti, tj, ki, kj, oi || oj) * scale;
+                        *ra += f;
+                        *rb -= f;
                     }
                 }
             }
@@ -478,6 +505,17 @@ impl Plate {
                 }
             }
         }
+    }
+}
+
+/// Heat flux density factor through one face, `k_face·(T_j − T_i)` with the harmonic mean of
+/// the two conductivities; nothing crosses a face of an open (removed) cell.
+#[inline]
+fn face_flux(ti: f64, tj: f64, ki: f64, kj: f64, closed: bool) -> f64 {
+    if closed {
+        0.0
+    } else {
+        2.0 * ki * kj / (ki + kj) * (tj - ti)
     }
 }
 
