@@ -1,7 +1,7 @@
 //! The simulated experiment (paper §7) through the real session.
 #![cfg(feature = "sim")]
 
-use oxycut::sim::experiment::{run_cut, ExperimentParams, Mode, THICKNESSES_IN};
+use oxycut::sim::experiment::{run_cut, ExperimentParams, Mode, RunSummary, THICKNESSES_IN};
 
 #[test]
 fn a_simulated_cut_is_deterministic_and_conditioning_sees_ignition() {
@@ -26,37 +26,71 @@ fn a_simulated_cut_is_deterministic_and_conditioning_sees_ignition() {
     assert!(s.mean_speed > 0.0 && s.mean_speed <= 0.02);
 }
 
-/// The paper's qualitative findings (§7), from the physics. NOT YET MET by the model (see
-/// SIM_STATUS.md); run with `cargo test --release -- --ignored` while calibrating.
-#[test]
-#[ignore = "the model is not yet calibrated to the full pattern (SIM_STATUS.md)"]
-fn the_papers_pattern_emerges() {
+fn summaries(mode: Mode) -> Vec<RunSummary> {
     let params = ExperimentParams::quick();
-    let ratio = |d, m| {
-        run_cut(d, m, &params)
-            .unwrap_or_else(|e| panic!("{e}"))
-            .summary
-    };
-    let controlled: Vec<_> = THICKNESSES_IN
+    THICKNESSES_IN
         .iter()
-        .map(|&d| ratio(d, Mode::Controlled))
-        .collect();
+        .map(|&d| {
+            run_cut(d, mode, &params)
+                .unwrap_or_else(|e| panic!("{e}"))
+                .summary
+        })
+        .collect()
+}
+
+/// The paper's findings (§7) for vision control and the fast cuts, from the physics, on the
+/// quick variant (0.04 m path, 320×240 camera): controlled cuts succeed on every plate at a
+/// speed that falls with thickness, readiness within 2 s of the true ignition; at 3.2 cm/s the
+/// cut is lost before the end on the two thicker plates and the ratio does not rise with
+/// thickness.
+#[test]
+fn controlled_and_fast_cuts_show_the_papers_pattern() {
+    let controlled = summaries(Mode::Controlled);
     for c in &controlled {
         assert!(c.success_ratio >= 0.98, "{c:?}");
         let lag = c.preheat_detected.unwrap_or(f64::NAN) - c.ignition_reached.unwrap_or(f64::NAN);
         assert!(lag.abs() <= 2.0, "{c:?}");
     }
-    assert!(controlled
-        .windows(2)
-        .all(|w| w[1].mean_speed < w[0].mean_speed));
-    let slow: Vec<f64> = THICKNESSES_IN
-        .iter()
-        .map(|&d| ratio(d, Mode::Slow).success_ratio)
-        .collect();
-    assert!(slow[0] >= 0.98 && slow[2] < 0.9 && slow.windows(2).all(|w| w[1] <= w[0]));
-    let fast: Vec<f64> = THICKNESSES_IN
-        .iter()
-        .map(|&d| ratio(d, Mode::Fast).success_ratio)
-        .collect();
-    assert!(fast[1] < 0.98 && fast[2] < 0.98 && fast.windows(2).all(|w| w[1] <= w[0]));
+    assert!(
+        controlled
+            .windows(2)
+            .all(|w| w[1].mean_speed < w[0].mean_speed),
+        "{controlled:?}"
+    );
+    let fast = summaries(Mode::Fast);
+    let ratios: Vec<f64> = fast.iter().map(|s| s.success_ratio).collect();
+    assert!(
+        ratios[1] < 0.98 && ratios[2] < 0.98 && ratios.windows(2).all(|w| w[1] <= w[0]),
+        "{fast:?}"
+    );
+    // Lost part-way, not refused from the start: the preheated start still cuts.
+    assert!(ratios[1] > 0.1, "{fast:?}");
+}
+
+/// The slow cuts (0.2 cm/s): the thin plate cuts through with a kerf wider than at chart
+/// speed, the thickest re-seals (the paper: 1.0 / 0.9 / 0.4). NOT YET MET: the model re-seals
+/// nothing at 0.2 cm/s (SIM_STATUS.md); run with `cargo test --release -- --ignored`.
+#[test]
+#[ignore = "the slow-cut re-seal is not reproduced yet (SIM_STATUS.md)"]
+fn slow_cuts_reseal_the_thick_plate() {
+    let slow = summaries(Mode::Slow);
+    let ratios: Vec<f64> = slow.iter().map(|s| s.success_ratio).collect();
+    assert!(ratios[0] >= 0.98, "{slow:?}");
+    assert!(ratios[2] < 0.9, "{slow:?}");
+    assert!(ratios.windows(2).all(|w| w[1] <= w[0]), "{slow:?}");
+}
+
+/// At 0.2 cm/s the thin plate cuts through with a kerf wider than at 3.2 cm/s (paper §7: "the
+/// thin plate just burns a wide kerf").
+#[test]
+fn the_slow_thin_cut_goes_through_with_a_wide_kerf() {
+    let params = ExperimentParams::quick();
+    let run = |m| {
+        run_cut(0.25, m, &params)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .summary
+    };
+    let (slow, fast) = (run(Mode::Slow), run(Mode::Fast));
+    assert!(slow.success_ratio >= 0.98, "{slow:?}");
+    assert!(slow.kerf_width > 1.25 * fast.kerf_width, "{slow:?} vs {fast:?}");
 }

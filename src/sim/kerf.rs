@@ -48,9 +48,12 @@ pub struct KerfParams {
     pub heat_of_oxidation: f64,
     /// `f_ox`, fraction of the removed iron that burns (default 0.7, notes' energy check).
     pub oxidised_fraction: f64,
-    /// `β`, share of the reaction heat that stays in the steel (default 0.4, *calibrated*: the
+    /// `β`, share of the reaction heat that stays in the steel (default 0.77, *calibrated*: the
     /// notes' energy check has oxidation supplying most of the cutting heat; fitted so that the
-    /// front sustains itself at chart speeds but not at 3.2 cm/s on the thicker plates).
+    /// front sustains itself at chart speeds on every plate and at 3.2 cm/s on the 0.25 in plate,
+    /// but not at 3.2 cm/s on the thicker two — the notes' oxygen-supply limits, 4.3 / 2.9 /
+    /// 2.1 cm/s. The window is narrow: 0.75 loses the thin plate's fast cut part-way, 0.80 keeps
+    /// the 0.375 in fast cut to the end).
     pub heat_share: f64,
     /// Weight of the cell below the burning one in sharing the reaction heat, against 1 for each
     /// neighbour beside it (default 3, *calibrated*: the jet drives the melt film, and its heat,
@@ -80,7 +83,7 @@ impl Default for KerfParams {
             drag_length: 1.0e-3,
             heat_of_oxidation: 4.87e6,
             oxidised_fraction: 0.7,
-            heat_share: 0.8,
+            heat_share: 0.77,
             downward_weight: 3.0,
             drain_time: 0.5,
             creep_time: 0.1,
