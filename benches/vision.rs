@@ -9,8 +9,7 @@
 //! cargo bench --bench vision -- analyzer  # one group
 //! ```
 //!
-//! A bench of the controller step belongs in its own file (`benches/control.rs`) when the
-//! controller lands.
+//! The controller and the whole session tick: `benches/control.rs`.
 
 use std::hint::black_box;
 use std::time::Duration;

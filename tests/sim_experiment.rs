@@ -92,5 +92,8 @@ fn the_slow_thin_cut_goes_through_with_a_wide_kerf() {
     };
     let (slow, fast) = (run(Mode::Slow), run(Mode::Fast));
     assert!(slow.success_ratio >= 0.98, "{slow:?}");
-    assert!(slow.kerf_width > 1.25 * fast.kerf_width, "{slow:?} vs {fast:?}");
+    assert!(
+        slow.kerf_width > 1.25 * fast.kerf_width,
+        "{slow:?} vs {fast:?}"
+    );
 }
