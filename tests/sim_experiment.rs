@@ -39,7 +39,7 @@ fn summaries(mode: Mode) -> Vec<RunSummary> {
 }
 
 /// The paper's findings (§7) for vision control and the fast cuts, from the physics, on the
-/// quick variant (0.04 m path, 320×240 camera): controlled cuts succeed on every plate at a
+/// quick variant (0.04 m path): controlled cuts succeed on every plate at a
 /// speed that falls with thickness, readiness within 2 s of the true ignition; at 3.2 cm/s the
 /// cut is lost before the end on the two thicker plates and the ratio does not rise with
 /// thickness.
@@ -67,30 +67,21 @@ fn controlled_and_fast_cuts_show_the_papers_pattern() {
     assert!(ratios[1] > 0.1, "{fast:?}");
 }
 
-/// The slow cuts (0.2 cm/s): the thin plate cuts through with a kerf wider than at chart
-/// speed, the thickest re-seals (the paper: 1.0 / 0.9 / 0.4). NOT YET MET: the model re-seals
-/// nothing at 0.2 cm/s (SIM_STATUS.md); run with `cargo test --release -- --ignored`.
+/// The slow cuts (0.2 cm/s), quick variant: the thin plate cuts through with a wide kerf, the
+/// thickest re-seals (the paper: 1.0 / 0.9 / 0.4), the ratio does not rise with thickness.
 #[test]
-#[ignore = "the slow-cut re-seal is not reproduced yet (SIM_STATUS.md)"]
-fn slow_cuts_reseal_the_thick_plate() {
+fn slow_cuts_reseal_the_thick_plate_and_widen_the_thin_kerf() {
     let slow = summaries(Mode::Slow);
     let ratios: Vec<f64> = slow.iter().map(|s| s.success_ratio).collect();
     assert!(ratios[0] >= 0.98, "{slow:?}");
+    // "The thin plate just burns a wide kerf": wider than the same plate's at 3.2 cm/s.
+    let fast_thin = run_cut(0.25, Mode::Fast, &ExperimentParams::quick())
+        .unwrap_or_else(|e| panic!("{e}"))
+        .summary;
+    assert!(
+        slow[0].kerf_width > 1.25 * fast_thin.kerf_width,
+        "{slow:?} {fast_thin:?}"
+    );
     assert!(ratios[2] < 0.9, "{slow:?}");
     assert!(ratios.windows(2).all(|w| w[1] <= w[0]), "{slow:?}");
-}
-
-/// At 0.2 cm/s the thin plate cuts through with a kerf wider than at 3.2 cm/s (paper §7: "the
-/// thin plate just burns a wide kerf").
-#[test]
-fn the_slow_thin_cut_goes_through_with_a_wide_kerf() {
-    let params = ExperimentParams::quick();
-    let run = |m| {
-        run_cut(0.25, m, &params)
-            .unwrap_or_else(|e| panic!("{e}"))
-            .summary
-    };
-    let (slow, fast) = (run(Mode::Slow), run(Mode::Fast));
-    assert!(slow.success_ratio >= 0.98, "{slow:?}");
-    assert!(slow.kerf_width > 1.25 * fast.kerf_width, "{slow:?} vs {fast:?}");
 }

@@ -10,7 +10,6 @@
 use nalgebra::Point3;
 
 use super::{
-    camera::CameraParams,
     kerf::CutOutcome,
     rig::{SimRig, SimRigParams},
     thermal::PlateParams,
@@ -95,20 +94,14 @@ impl Default for ExperimentParams {
 }
 
 impl ExperimentParams {
-    /// A faster set-up for tests: a shorter path and a 320 × 240 image at the same scale.
+    /// A faster set-up for tests: a shorter path (0.04 m), everything else as the experiment.
+    ///
+    /// The camera stays at 640 × 480: the pool's pixel geometry is what the controller sees,
+    /// and at 320 × 240 the 0.5 in controlled cut re-seals 1 mm near its start (0.97).
     pub fn quick() -> Self {
-        let d = Self::default();
         Self {
             path_length: 0.04,
-            rig: SimRigParams {
-                camera: CameraParams {
-                    width: 320,
-                    height: 240,
-                    ..CameraParams::default()
-                },
-                ..d.rig
-            },
-            ..d
+            ..Self::default()
         }
     }
 }

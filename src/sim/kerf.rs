@@ -1,25 +1,33 @@
 //! Oxidation and the kerf (`notes/simulator-physics.md`, "Mild steel", "Oxy-propane torch"):
 //! where the cutting oxygen reaches steel above the ignition temperature the iron burns
 //! (Fe → FeO, exothermic), the front recedes down through the layers and the burnt cells are
-//! removed; melt and slag that the jet no longer clears creep back into the kerf and either drain
-//! or freeze there, re-sealing it.
+//! removed; steel of the kerf's top edge that melts where the stream no longer clears it runs
+//! back and down the kerf and either drains through or freezes there, re-sealing it.
 //!
 //! Model, per cell of the [`Plate`]:
 //! - **Oxygen exposure** `φ`: `exp(−r²/2r_j²)` around the torch axis (the jet, radius `r_j`,
 //!   spreading over the surface); behind it, along the kerf (`|y| ≤ r_j`), the stream deflected
 //!   by the front still reaches it with `φ = exp(−(x_t − x)/L_drag)` — the drag of a real cut.
-//!   The stream clears melt where `φ ≥ clear_level`.
+//!   The stream clears melt where `φ ≥ clear_level`, and behind the front across the whole
+//!   kerf (`|y| ≤ swept_half_width`) as far back as the drag reaches that level.
 //! - **Burning**: the topmost remaining cell of an exposed column burns when its temperature is
 //!   at or above ignition, its burnt fraction rising at `u_ox·φ/dz` (`u_ox`: the oxygen-limited
 //!   speed of the front). Each kilogram of cell burnt releases `f_ox·ΔH_ox`, of which the share
 //!   `β` heats the steel (the rest leaves with the slag); that heat goes to the remaining steel
-//!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell. A cell burnt through is removed.
-//! - **Melt creep**: steel at or above the melting temperature next to the kerf and outside the
-//!   jet melts into the kerf (in the jet it keeps burning: liquid iron oxidises). Liquid spreads
-//!   into a neighbouring open cell outside the jet every `creep_time`, up to `creep_reach` cells
-//!   from its wall, when the opposite wall is molten too within that reach (the two melts meet); liquid that stays above the FeO freezing point
-//!   for `drain_time` with the kerf open beneath drains away; liquid that cools below it freezes
-//!   and **re-seals** the kerf there.
+//!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell. A cell burnt
+//!   through is removed; so is the last sliver of a column (nothing holds it). Frozen melt that
+//!   the stream reaches is re-cut like steel.
+//! - **Runoff** ("too slow: top edge melts, slag re-welds to the kerf", notes): a top-layer cell
+//!   beside the kerf at the melting point and outside the stream's reach leaves the wall. It
+//!   creeps `creep_back` along the kerf, behind the torch, and runs down the kerf wall there;
+//!   in each layer below it gives the wall the share `1 − exp(−dz/chill_length)` of its
+//!   enthalpy excess over that wall. Where its enthalpy falls below the FeO freezing point it
+//!   freezes onto that layer; off the bottom it drains away. Frozen runoff collects per station
+//!   and layer (spread ¼, ½, ¼ over three stations); when it amounts to a skin `bridge_skin`
+//!   thick across the open gap around the middle row, the gap there is **sealed**. So a hot
+//!   plate (thin, slow) drains its melt and widens its kerf, a plate whose lower walls are cold
+//!   (thick, slow) re-seals, and at chart speeds the top edge does not melt outside the
+//!   stream's reach at all.
 //!
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
@@ -60,16 +68,22 @@ pub struct KerfParams {
     /// down the front; with equal weights the front does not reach the bottom of a 0.5 in plate
     /// even at chart speeds).
     pub downward_weight: f64,
-    /// Time for liquid to drain from the open kerf, s (default 0.5, *calibrated*).
-    pub drain_time: f64,
-    /// Time for melt to creep one cell along the kerf, s (default 0.1, *calibrated*).
-    pub creep_time: f64,
     /// Oxygen exposure `φ` at and above which the stream blows melt out of the kerf (default
     /// 0.2, *calibrated*: melt is left only where the jet and its drag have passed).
     pub clear_level: f64,
-    /// How many cells melt creeps from the molten wall it came from (default 2 = 1 mm,
-    /// *calibrated*: the melt of one wall cell cannot fill a kerf many cells long).
-    pub creep_reach: usize,
+    /// Half-width of the kerf the deflected stream sweeps behind the front, m (default 1.5 mm:
+    /// the notes' 1.5–3 mm kerf; the stream fills the kerf, not just the jet's width).
+    pub swept_half_width: f64,
+    /// Depth over which melt running down a kerf wall gives up `1 − 1/e` of its enthalpy
+    /// excess over the wall, m (default 15 mm, *calibrated*: between ≈7 mm, where the runoff
+    /// would freeze on the 0.25 in plate's hot walls, and ≈30 mm, where it would drain through
+    /// the 0.5 in plate's cold lower walls).
+    pub chill_length: f64,
+    /// How far behind its origin the melt creeps along the kerf before it runs down, m
+    /// (default 3 mm: the notes' re-seal estimate takes the wall 3 mm behind the torch).
+    pub creep_back: f64,
+    /// Thickness of the frozen skin that bridges the kerf, m (default 0.5 mm, one cell).
+    pub bridge_skin: f64,
 }
 
 impl Default for KerfParams {
@@ -85,10 +99,11 @@ impl Default for KerfParams {
             oxidised_fraction: 0.7,
             heat_share: 0.77,
             downward_weight: 3.0,
-            drain_time: 0.5,
-            creep_time: 0.1,
-            creep_reach: 2,
             clear_level: 0.2,
+            swept_half_width: 1.5e-3,
+            chill_length: 12e-3,
+            creep_back: 3e-3,
+            bridge_skin: 1.0e-3,
         }
     }
 }
@@ -119,9 +134,11 @@ impl KerfParams {
             }
         }
         non_negative("downward_weight", self.downward_weight)?;
-        non_negative("drain_time", self.drain_time)?;
         non_negative("clear_level", self.clear_level)?;
-        non_negative("creep_time", self.creep_time)?;
+        non_negative("swept_half_width", self.swept_half_width)?;
+        positive("chill_length", self.chill_length)?;
+        non_negative("creep_back", self.creep_back)?;
+        positive("bridge_skin", self.bridge_skin)?;
         Ok(())
     }
 }
@@ -138,7 +155,6 @@ pub struct Jet {
 }
 
 const SOLID: u8 = 0;
-const LIQUID: u8 = 1;
 const SEALED: u8 = 2;
 
 /// The kerf state of every cell of a plate.
@@ -147,10 +163,10 @@ pub struct Kerf {
     params: KerfParams,
     state: Vec<u8>,
     burnt: Vec<f64>,
-    since: Vec<f64>,
-    creep_at: Vec<f64>,
-    /// How many cells this liquid has crept from the molten wall it came from (0: the wall).
-    generation: Vec<u8>,
+    /// Frozen runoff collected per layer and station (`iz·nx + ix`), m³.
+    frozen: Vec<f64>,
+    /// Wall cells that melted and ran off so far.
+    runoff_cells: u64,
     /// Reaction heat released into the steel so far, J.
     reaction_heat: f64,
     /// Steel burnt so far, kg.
@@ -223,9 +239,8 @@ impl Kerf {
             params,
             state: vec![SOLID; n],
             burnt: vec![0.0; n],
-            since: vec![0.0; n],
-            creep_at: vec![f64::NEG_INFINITY; n],
-            generation: vec![0; n],
+            frozen: vec![0.0; nx * nz],
+            runoff_cells: 0,
             reaction_heat: 0.0,
             burnt_mass: 0.0,
         })
@@ -236,6 +251,11 @@ impl Kerf {
         &self.params
     }
 
+    /// Wall cells that melted and ran off down the kerf so far.
+    pub fn runoff_cells(&self) -> u64 {
+        self.runoff_cells
+    }
+
     /// Reaction heat released into the steel so far, J.
     pub fn reaction_heat(&self) -> f64 {
         self.reaction_heat
@@ -244,16 +264,6 @@ impl Kerf {
     /// Steel burnt so far, kg.
     pub fn burnt_mass(&self) -> f64 {
         self.burnt_mass
-    }
-
-    /// Whether cell `i` holds liquid melt in the kerf.
-    pub fn is_liquid(&self, i: usize) -> bool {
-        self.state.get(i) == Some(&LIQUID)
-    }
-
-    /// Whether any cell holds liquid melt.
-    pub fn any_liquid(&self) -> bool {
-        self.state.contains(&LIQUID)
     }
 
     /// Whether cell `i` is frozen melt re-sealing the kerf.
@@ -281,7 +291,16 @@ impl Kerf {
 
     /// Whether the oxygen stream clears melt at `(x, y)`: exposure at or above `clear_level`.
     fn in_jet(&self, jet: &Jet, x: f64, y: f64) -> bool {
-        self.exposure(jet, x, y) >= self.params.clear_level
+        if !jet.oxygen {
+            return false;
+        }
+        let p = &self.params;
+        let (dx, dy) = (x - jet.x, y - jet.y);
+        // Behind the front the deflected stream fills the kerf, wider than the jet.
+        let swept = dx < 0.0
+            && dy.abs() <= p.swept_half_width
+            && (dx / p.drag_length).exp() >= p.clear_level;
+        swept || self.exposure(jet, x, y) >= p.clear_level
     }
 
     /// Advances the oxidation and the kerf by `dt` s at time `t` (s), after a thermal step.
@@ -300,7 +319,8 @@ impl Kerf {
     pub fn step(&mut self, plate: &mut Plate, dt: f64, t: f64, jet: &Jet) -> Result<(), SimError> {
         non_negative("dt", dt)?;
         self.burn(plate, dt, jet);
-        self.melt_and_creep(plate, t, jet);
+        let _ = t;
+        self.melt_and_run_off(plate, jet);
         Ok(())
     }
 
@@ -333,7 +353,7 @@ impl Kerf {
                 match self.state.get(i).copied() {
                     // Melt, and frozen melt, that the jet reaches burns like the steel it came
                     // from (the jet re-cuts dross).
-                    Some(LIQUID | SEALED) if self.in_jet(jet, x, y) => {
+                    Some(SEALED) if self.in_jet(jet, x, y) => {
                         if let Some(s) = self.state.get_mut(i) {
                             *s = SOLID;
                         }
@@ -406,95 +426,65 @@ impl Kerf {
         }
     }
 
-    fn melt_and_creep(&mut self, plate: &mut Plate, t: f64, jet: &Jet) {
+    /// Melt runoff (module docs): wall steel beside the kerf at the melting point, outside the
+    /// stream's reach, runs down the kerf wall; each layer it passes chills it towards that
+    /// layer's wall; where it falls below the freezing point it stays, and once a layer has
+    /// collected as much frozen melt as its open gap holds, the kerf is sealed there.
+    fn melt_and_run_off(&mut self, plate: &mut Plate, jet: &Jet) {
         let p = self.params;
         let (nx, ny, nz) = plate.dims();
-        let hot = p.melt.min(p.freeze);
-        for iz in 0..nz {
+        let chill = (-plate.dz() / p.chill_length).exp();
+        let tables = plate.tables().clone();
+        let e_freeze = tables.enthalpy(p.freeze);
+        // The top edge melts under the flame ("too slow: top edge melts", notes); lower walls
+        // only melt beside the front, where the stream takes the melt.
+        for iz in 0..nz.min(1) {
             for iy in 0..ny {
                 for ix in 0..nx {
                     let Some(i) = plate.index(ix, iy, iz) else {
                         continue;
                     };
-                    if plate.is_open(i) {
+                    if plate.is_open(i) || plate.temperature_at(i) < p.melt {
                         continue;
                     }
-                    let temp = plate.temperature_at(i);
-                    let mut state = self.state.get(i).copied().unwrap_or(SEALED);
-                    if (state == SEALED && temp < p.melt) || (state == SOLID && temp < hot) {
-                        continue;
-                    }
-                    if state == SEALED {
-                        // Frozen melt heated past the melting point melts again.
-                        self.set_liquid(i, t, 0);
-                        state = LIQUID;
-                    }
-                    let (x, y) = plate.cell_center(ix, iy);
                     let side = [
                         (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
                         ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)),
                         (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten(),
                         iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)),
                     ];
-                    match state {
-                        SOLID => {
-                            // A wall at the melting point next to the kerf melts.
-                            // (In the jet it keeps burning instead: liquid iron oxidises.)
-                            if temp >= p.melt
-                                && !self.in_jet(jet, x, y)
-                                && side.iter().flatten().any(|&j| plate.is_open(j))
-                            {
-                                self.set_liquid(i, t, 0);
-                            }
-                        }
-                        _ => {
-                            // Liquid: freeze, blow out, drain or creep.
-                            if temp < p.freeze {
-                                if let Some(s) = self.state.get_mut(i) {
-                                    *s = SEALED;
-                                }
-                                continue;
-                            }
-                            let above = iz.checked_sub(1).and_then(|z| plate.index(ix, iy, z));
-                            let below = plate.index(ix, iy, iz + 1);
-                            let held = side
-                                .iter()
-                                .chain([&above, &below])
-                                .flatten()
-                                .any(|&j| !plate.is_open(j));
-                            if !held || self.in_jet(jet, x, y) {
-                                // Blown out, or nothing left to hold it: it falls out.
-                                self.open(plate, i);
-                                continue;
-                            }
-                            let below_open = iz + 1 == nz
-                                || plate
-                                    .index(ix, iy, iz + 1)
-                                    .is_some_and(|j| plate.is_open(j));
-                            if below_open
-                                && t - self.since.get(i).copied().unwrap_or(t) >= p.drain_time
-                            {
-                                self.open(plate, i);
-                                continue;
-                            }
-                            let generation = self.generation.get(i).copied().unwrap_or(u8::MAX);
-                            if usize::from(generation) < p.creep_reach
-                                && t - self.creep_at.get(i).copied().unwrap_or(t) >= p.creep_time
-                            {
-                                for j in side.into_iter().flatten() {
-                                    let (jx, jy) = (j % nx, (j / nx) % ny);
-                                    let (cx, cy) = plate.cell_center(jx, jy);
-                                    let bridges =
-                                        self.opposite_wall_molten(plate, (ix, iy, iz), (jx, jy));
-                                    if plate.is_open(j) && bridges && !self.in_jet(jet, cx, cy) {
-                                        plate.set_open(j, false, Some(temp));
-                                        self.set_liquid(j, t, generation.saturating_add(1));
-                                    }
-                                }
-                                if let Some(c) = self.creep_at.get_mut(i) {
-                                    *c = t;
-                                }
-                            }
+                    let above = iz.checked_sub(1).and_then(|z| plate.index(ix, iy, z));
+                    let exposed = side
+                        .iter()
+                        .chain([&above])
+                        .flatten()
+                        .any(|&j| plate.is_open(j));
+                    let (x, y) = plate.cell_center(ix, iy);
+                    if !exposed || self.in_jet(jet, x, y) {
+                        // In the stream molten steel keeps burning or is blown out.
+                        continue;
+                    }
+                    // The cell's steel leaves the wall and runs down the kerf.
+                    let mut e = plate.enthalpy_at(i);
+                    self.open(plate, i);
+                    self.runoff_cells += 1;
+                    let toward_middle = iy.cmp(&plate.center_row());
+                    // It creeps back along the kerf, behind the torch, as it runs down.
+                    let h = plate.params().cell;
+                    let Some(sx) = ix.checked_sub((p.creep_back / h).round() as usize) else {
+                        continue;
+                    };
+                    for jz in iz + 1..nz {
+                        let Some(w) = self.kerf_wall(plate, sx, iy, jz, toward_middle) else {
+                            continue; // nothing to touch in this layer: it falls freely
+                        };
+                        let e_wall = plate.enthalpy_at(w);
+                        let lost = (e - e_wall) * (1.0 - chill);
+                        e -= lost;
+                        plate.add_energy(w, lost);
+                        if e < e_freeze {
+                            self.deposit(plate, sx, jz, e);
+                            break;
                         }
                     }
                 }
@@ -502,54 +492,70 @@ impl Kerf {
         }
     }
 
-    /// Whether, looking from liquid cell `from` across the open cell `to`, the kerf's opposite
-    /// wall lies within `creep_reach` further cells and is molten too: only then can the melt of
-    /// the two walls meet and bridge the kerf.
-    fn opposite_wall_molten(
+    /// The wall the runoff from column `(ix, iy)` touches in layer `iz`: the first solid cell
+    /// from the kerf's middle row outwards on the runoff's side.
+    fn kerf_wall(
         &self,
         plate: &Plate,
-        from: (usize, usize, usize),
-        to: (usize, usize),
-    ) -> bool {
-        let (fx, fy, iz) = from;
-        let (sx, sy) = (to.0 as i64 - fx as i64, to.1 as i64 - fy as i64);
-        for k in 1..=self.params.creep_reach as i64 {
-            let (mx, my) = (to.0 as i64 + k * sx, to.1 as i64 + k * sy);
-            if mx < 0 || my < 0 {
-                return false;
-            }
-            let Some(m) = plate.index(mx as usize, my as usize, iz) else {
-                return false;
+        ix: usize,
+        iy: usize,
+        iz: usize,
+        side: std::cmp::Ordering,
+    ) -> Option<usize> {
+        let c = plate.center_row();
+        let rows: Box<dyn Iterator<Item = usize>> = match side {
+            std::cmp::Ordering::Less => Box::new((0..=c).rev()),
+            _ => Box::new(c..plate.dims().1),
+        };
+        let _ = iy;
+        rows.filter_map(|y| plate.index(ix, y, iz))
+            .find(|&j| !plate.is_open(j))
+    }
+
+    /// Frozen runoff collects in layer `iz` around station `ix` (the stream freezes over a
+    /// length: ¼, ½, ¼ on the station and its two neighbours); where it fills a skin
+    /// `bridge_skin` thick across the open gap around the middle row, the gap is sealed
+    /// (volume for volume: every layer has the same `dz`).
+    fn deposit(&mut self, plate: &mut Plate, ix: usize, iz: usize, e: f64) {
+        let (nx, ny, _) = plate.dims();
+        let (h, dz) = (plate.params().cell, plate.dz());
+        let c = plate.center_row();
+        let t = plate.tables().temperature(e);
+        for (jx, share) in [
+            (ix.checked_sub(1), 0.25),
+            (Some(ix), 0.5),
+            (Some(ix + 1), 0.25),
+        ] {
+            let Some(jx) = jx.filter(|&x| x < nx) else {
+                continue;
             };
-            if !plate.is_open(m) {
-                return self.is_liquid(m) || plate.temperature_at(m) >= self.params.melt;
+            let Some(volume) = self.frozen.get_mut(iz * nx + jx) else {
+                continue;
+            };
+            *volume += share * h * h * dz;
+            let open_at = |y: usize| plate.index(jx, y, iz).filter(|&j| plate.is_open(j));
+            let gap: Vec<usize> = (c..ny)
+                .map_while(open_at)
+                .chain((0..c).rev().map_while(open_at))
+                .collect();
+            let skin = gap.len() as f64 * h * h * self.params.bridge_skin;
+            if gap.is_empty() || *volume < skin {
+                continue;
+            }
+            *volume -= skin;
+            for j in gap {
+                plate.set_open(j, false, Some(t));
+                if let Some(s) = self.state.get_mut(j) {
+                    *s = SEALED;
+                }
             }
         }
-        false
     }
 
-    fn set_liquid(&mut self, i: usize, t: f64, generation: u8) {
-        if let Some(g) = self.generation.get_mut(i) {
-            *g = generation;
-        }
-        if let Some(s) = self.state.get_mut(i) {
-            *s = LIQUID;
-        }
-        if let Some(s) = self.since.get_mut(i) {
-            *s = t;
-        }
-        if let Some(c) = self.creep_at.get_mut(i) {
-            *c = t;
-        }
-    }
-
-    /// Freezes whatever liquid is left (the plate has cooled).
-    pub fn freeze_all(&mut self) {
-        for s in &mut self.state {
-            if *s == LIQUID {
-                *s = SEALED;
-            }
-        }
+    /// Whether any steel left on the plate is still at the melting point (runoff may follow).
+    pub fn any_molten(&self, plate: &Plate) -> bool {
+        (0..plate.temperatures().len())
+            .any(|i| !plate.is_open(i) && plate.temperature_at(i) >= self.params.melt)
     }
 
     /// The cut along the centre row between plate positions `x_start` and `x_end` (m).
@@ -644,26 +650,52 @@ mod tests {
         Ok(())
     }
 
-    #[test]
-    fn liquid_freezes_into_a_seal_when_the_walls_are_cold() -> Result<(), SimError> {
-        let mut plate = plate()?;
+    /// A kerf through a 4-layer plate with molten walls on top: over cold lower walls the
+    /// runoff freezes and, volume for volume, seals the kerf; over hot walls it drains through.
+    fn runoff_over(wall: f64) -> Result<(Kerf, Plate), SimError> {
+        let mut plate = Plate::new(PlateParams {
+            length: 0.01,
+            width: 0.006,
+            layers: 4,
+            thickness: 0.0127,
+            ..PlateParams::default()
+        })?;
+        let (nx, ny, nz) = plate.dims();
+        let c = plate.center_row();
         let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
-        let (ix, iy) = plate.column_at(0.005, 0.0).unwrap_or((0, 0));
-        let top = plate.index(ix, iy, 0).unwrap_or(0);
-        let below = plate.index(ix, iy, 1).unwrap_or(0);
-        plate.set_open(below, true, None);
-        plate.set_open(top, false, Some(1450.0));
-        kerf.set_liquid(top, 0.0, 0);
+        for iz in 0..nz {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let Some(i) = plate.index(ix, iy, iz) else {
+                        continue;
+                    };
+                    let d = iy.abs_diff(c);
+                    let t = if iz == 0 && d <= 5 { 1510.0 } else { wall };
+                    plate.set_open(i, d <= 1, Some(t));
+                }
+            }
+        }
         let jet = Jet {
-            x: 0.0,
+            x: -1.0,
             y: 0.0,
             oxygen: false,
         };
-        for k in 0..100 {
-            plate.step(0.9 * plate.stable_dt(), None)?;
-            kerf.step(&mut plate, 1e-3, f64::from(k) * 1e-3, &jet)?;
-        }
-        assert!(kerf.is_sealed(top));
+        kerf.step(&mut plate, 1e-3, 0.0, &jet)?;
+        Ok((kerf, plate))
+    }
+
+    #[test]
+    fn runoff_seals_over_cold_walls_and_drains_over_hot_ones() -> Result<(), SimError> {
+        let (kerf, plate) = runoff_over(600.0)?;
+        assert!(kerf.runoff_cells() > 0);
+        // Melt creeps back `creep_back` (3 mm) before it runs down: it lands on x < 7 mm.
+        let out = kerf.outcome(&plate, 0.0, 0.0065);
+        assert_eq!(out.success_ratio(), 0.0, "{out:?}");
+        assert!(out.sealed_ratio() > 0.9);
+        let (kerf, plate) = runoff_over(1450.0)?;
+        assert!(kerf.runoff_cells() > 0);
+        let out = kerf.outcome(&plate, 0.0, 0.01);
+        assert_eq!(out.success_ratio(), 1.0, "{out:?}");
         Ok(())
     }
 }

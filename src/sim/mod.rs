@@ -8,7 +8,7 @@
 //! | [`steel`] | EN 1993-1-2 properties, enthalpy tables | EN 1993-1-2 §3 |
 //! | [`thermal`] | 2.5-D explicit finite differences, Gaussian flame, surface losses | `notes/simulator-physics.md` |
 //! | [`rosenthal`] | Bessel K0, Rosenthal's moving-source solutions (for tests) | Rosenthal 1941; A&S 9.8 |
-//! | [`kerf`] | oxidation above ignition, removal, drag, melt creep and re-seal, cut outcome | notes |
+//! | [`kerf`] | oxidation above ignition, removal, drag, top-edge melt runoff and re-seal, cut outcome | notes |
 //! | [`camera`] | Planck emission through the visor to RGB8, flame, sparks, noise | notes |
 //! | [`rig`] | [`SimRig`](rig::SimRig): the plate as a `Camera` + `Torch` | paper §7 |
 //! | [`experiment`] | the paper's nine cuts (three plates × slow / fast / controlled) | paper §7 |

@@ -304,7 +304,7 @@ impl SimRig {
         };
         let chunk = 0.05;
         let mut waited = 0.0;
-        while self.kerf.any_liquid() && waited < self.params.cool_down {
+        while self.kerf.any_molten(&self.plate) && waited < self.params.cool_down {
             let limit = self.plate.stable_dt();
             let n = (chunk / (0.95 * limit)).ceil().max(1.0) as usize;
             let dt = chunk / n as f64;
@@ -315,7 +315,6 @@ impl SimRig {
             }
             waited += chunk;
         }
-        self.kerf.freeze_all();
         Ok(self.outcome())
     }
 

@@ -292,6 +292,11 @@ impl Plate {
         }
     }
 
+    /// Specific enthalpy of cell `i`, J/kg (0 for an index off the grid).
+    pub fn enthalpy_at(&self, i: usize) -> f64 {
+        self.e.get(i).copied().unwrap_or(0.0)
+    }
+
     /// Adds `de` J/kg to cell `i` (a heat source applied between conduction steps).
     pub fn add_energy(&mut self, i: usize, de: f64) {
         if let Some(&e) = self.e.get(i) {
