@@ -303,23 +303,22 @@ impl Kerf {
         swept || self.exposure(jet, x, y) >= p.clear_level
     }
 
-    /// Advances the oxidation and the kerf by `dt` s at time `t` (s), after a thermal step.
+    /// Advances the oxidation and the kerf by `dt` s, after a thermal step.
     ///
     /// ```
     /// use oxycut::sim::{kerf::{Jet, Kerf, KerfParams}, thermal::{Plate, PlateParams}};
     /// let mut plate = Plate::new(PlateParams { length: 0.01, width: 0.006, ..PlateParams::default() })?;
     /// let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
-    /// kerf.step(&mut plate, 1e-3, 0.0, &Jet { x: 0.005, y: 0.0, oxygen: true })?; // cold: no burning
+    /// kerf.step(&mut plate, 1e-3, &Jet { x: 0.005, y: 0.0, oxygen: true })?; // cold: no burning
     /// assert_eq!(kerf.burnt_mass(), 0.0);
     /// # Ok::<(), oxycut::sim::SimError>(())
     /// ```
     ///
     /// # Errors
     /// [`SimError::InvalidParameter`] for a negative or non-finite `dt`.
-    pub fn step(&mut self, plate: &mut Plate, dt: f64, t: f64, jet: &Jet) -> Result<(), SimError> {
+    pub fn step(&mut self, plate: &mut Plate, dt: f64, jet: &Jet) -> Result<(), SimError> {
         non_negative("dt", dt)?;
         self.burn(plate, dt, jet);
-        let _ = t;
         self.melt_and_run_off(plate, jet);
         Ok(())
     }
@@ -475,7 +474,7 @@ impl Kerf {
                         continue;
                     };
                     for jz in iz + 1..nz {
-                        let Some(w) = self.kerf_wall(plate, sx, iy, jz, toward_middle) else {
+                        let Some(w) = self.kerf_wall(plate, sx, jz, toward_middle) else {
                             continue; // nothing to touch in this layer: it falls freely
                         };
                         let e_wall = plate.enthalpy_at(w);
@@ -492,24 +491,21 @@ impl Kerf {
         }
     }
 
-    /// The wall the runoff from column `(ix, iy)` touches in layer `iz`: the first solid cell
+    /// The wall runoff at station `ix` touches in layer `iz`: the first solid cell
     /// from the kerf's middle row outwards on the runoff's side.
     fn kerf_wall(
         &self,
         plate: &Plate,
         ix: usize,
-        iy: usize,
         iz: usize,
         side: std::cmp::Ordering,
     ) -> Option<usize> {
         let c = plate.center_row();
-        let rows: Box<dyn Iterator<Item = usize>> = match side {
-            std::cmp::Ordering::Less => Box::new((0..=c).rev()),
-            _ => Box::new(c..plate.dims().1),
-        };
-        let _ = iy;
-        rows.filter_map(|y| plate.index(ix, y, iz))
-            .find(|&j| !plate.is_open(j))
+        let solid = |y: usize| plate.index(ix, y, iz).filter(|&j| !plate.is_open(j));
+        match side {
+            std::cmp::Ordering::Less => (0..=c).rev().find_map(solid),
+            _ => (c..plate.dims().1).find_map(solid),
+        }
     }
 
     /// Frozen runoff collects in layer `iz` around station `ix` (the stream freezes over a
@@ -625,8 +621,8 @@ mod tests {
             y: 0.0,
             oxygen: true,
         };
-        for k in 0..200 {
-            kerf.step(&mut plate, 1e-3, f64::from(k) * 1e-3, &jet)?;
+        for _ in 0..200 {
+            kerf.step(&mut plate, 1e-3, &jet)?;
         }
         let (ix, iy) = plate.column_at(0.005, 0.0).unwrap_or((0, 0));
         let out = kerf.outcome(&plate, 0.0045, 0.0055);
@@ -645,7 +641,7 @@ mod tests {
             y: 0.0,
             oxygen: true,
         };
-        kerf.step(&mut plate, 0.1, 0.0, &jet)?;
+        kerf.step(&mut plate, 0.1, &jet)?;
         assert_eq!(kerf.burnt_mass(), 0.0);
         Ok(())
     }
@@ -680,7 +676,7 @@ mod tests {
             y: 0.0,
             oxygen: false,
         };
-        kerf.step(&mut plate, 1e-3, 0.0, &jet)?;
+        kerf.step(&mut plate, 1e-3, &jet)?;
         Ok((kerf, plate))
     }
 

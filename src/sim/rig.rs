@@ -272,7 +272,7 @@ impl SimRig {
                 oxygen: c.oxygen && on_plate,
             };
             self.t += dt;
-            self.kerf.step(&mut self.plate, dt, self.t, &jet)?;
+            self.kerf.step(&mut self.plate, dt, &jet)?;
             self.position += c.speed * dt;
             if on_plate && self.ignition.is_none() {
                 let (tx, ty) = self.torch_point();
@@ -311,7 +311,7 @@ impl SimRig {
             for _ in 0..n {
                 self.plate.step(dt, None)?;
                 self.t += dt;
-                self.kerf.step(&mut self.plate, dt, self.t, &jet)?;
+                self.kerf.step(&mut self.plate, dt, &jet)?;
             }
             waited += chunk;
         }
