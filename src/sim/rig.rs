@@ -272,7 +272,7 @@ impl SimRig {
                 oxygen: c.oxygen && on_plate,
             };
             self.t += dt;
-            self.kerf.step(&mut self.plate, dt, self.t, &jet)?;
+            self.kerf.step(&mut self.plate, dt, &jet)?;
             self.position += c.speed * dt;
             if on_plate && self.ignition.is_none() {
                 let (tx, ty) = self.torch_point();
@@ -304,18 +304,17 @@ impl SimRig {
         };
         let chunk = 0.05;
         let mut waited = 0.0;
-        while self.kerf.any_liquid() && waited < self.params.cool_down {
+        while self.kerf.any_molten(&self.plate) && waited < self.params.cool_down {
             let limit = self.plate.stable_dt();
             let n = (chunk / (0.95 * limit)).ceil().max(1.0) as usize;
             let dt = chunk / n as f64;
             for _ in 0..n {
                 self.plate.step(dt, None)?;
                 self.t += dt;
-                self.kerf.step(&mut self.plate, dt, self.t, &jet)?;
+                self.kerf.step(&mut self.plate, dt, &jet)?;
             }
             waited += chunk;
         }
-        self.kerf.freeze_all();
         Ok(self.outcome())
     }
 
