@@ -75,14 +75,19 @@ pub struct KerfParams {
     /// the notes' 1.5–3 mm kerf; the stream fills the kerf, not just the jet's width).
     pub swept_half_width: f64,
     /// Depth over which melt running down a kerf wall gives up `1 − 1/e` of its enthalpy
-    /// excess over the wall, m (default 15 mm, *calibrated*: between ≈7 mm, where the runoff
-    /// would freeze on the 0.25 in plate's hot walls, and ≈30 mm, where it would drain through
-    /// the 0.5 in plate's cold lower walls).
+    /// excess over the wall, m (default 12 mm, *calibrated*: an estimate from the slow-cut wall
+    /// temperatures puts it between ≈7 mm, where the runoff would freeze on the 0.25 in plate's
+    /// hot walls, and ≈25 mm, where it would drain through the 0.5 in plate's cold lower walls;
+    /// 11 mm also seals 1 mm at the start of the 0.5 in controlled cut, 13 mm leaves the slow
+    /// 0.5 in cut at 0.89).
     pub chill_length: f64,
     /// How far behind its origin the melt creeps along the kerf before it runs down, m
-    /// (default 3 mm: the notes' re-seal estimate takes the wall 3 mm behind the torch).
+    /// (default 3 mm, *calibrated* at the notes' value: their re-seal estimate takes the wall
+    /// 3 mm behind the torch; 2 mm barely re-seals the slow 0.5 in cut, 4 mm seals nearly all).
     pub creep_back: f64,
-    /// Thickness of the frozen skin that bridges the kerf, m (default 0.5 mm, one cell).
+    /// Thickness of the frozen skin that bridges the kerf, m (default 1 mm, two cells,
+    /// *calibrated*: with one cell, isolated stations seal every other one and so does the
+    /// start of the 0.5 in controlled cut).
     pub bridge_skin: f64,
 }
 
