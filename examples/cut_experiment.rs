@@ -43,9 +43,12 @@ struct Args {
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "target/cut_experiment")]
     out: PathBuf,
-    /// The shorter, smaller-image set-up the tests use.
+    /// The shorter set-up the tests use (0.04 m path).
     #[arg(long)]
     quick: bool,
+    /// Seed of the camera's noise, sparks and slag (the physics has no randomness).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -53,11 +56,12 @@ fn main() -> Result<(), Box<dyn Error>> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| "the bundled font assets/DejaVuSans.ttf is invalid")?;
     std::fs::create_dir_all(&args.out)?;
-    let params = if args.quick {
+    let mut params = if args.quick {
         ExperimentParams::quick()
     } else {
         ExperimentParams::default()
     };
+    params.rig.seed = args.seed;
     let start = Instant::now();
     let jobs: Vec<(f64, Mode)> = THICKNESSES_IN
         .iter()

@@ -175,6 +175,8 @@ pub struct Renderer {
     table: Vec<[f32; 3]>,
     display: Vec<f32>,
     previous: Vec<f32>,
+    /// Temperature of the topmost remaining cell per column (NaN: cut through).
+    exposed: Vec<f32>,
     cols: Vec<Option<(usize, usize, f32)>>,
     rows: Vec<Option<(usize, usize, f32)>>,
     seed: u64,
@@ -226,6 +228,7 @@ impl Renderer {
             table,
             display: Vec::new(),
             previous: Vec::new(),
+            exposed: Vec::new(),
             cols: Vec::new(),
             rows: Vec::new(),
             seed,
@@ -385,12 +388,21 @@ impl Renderer {
         const SLOT_REACH: usize = 4;
         let (nx, ny, _) = plate.dims();
         let ambient = plate.params().ambient as f32;
-        self.display.clear();
-        self.display.extend((0..ny).flat_map(|iy| {
+        // A column whose top cell is gone is a slot or notch seen from above: it glows like the
+        // walls around it (filled below), or like what is left at its bottom if that is hotter.
+        self.exposed.clear();
+        self.exposed.extend((0..ny).flat_map(|iy| {
             (0..nx).map(move |ix| {
                 plate
                     .surface_temperature(ix, iy)
                     .map_or(f32::NAN, |t| t as f32)
+            })
+        }));
+        self.display.clear();
+        self.display.extend((0..ny).flat_map(|iy| {
+            (0..nx).map(move |ix| {
+                let top = plate.index(ix, iy, 0).filter(|&i| !plate.is_open(i));
+                top.map_or(f32::NAN, |i| plate.temperature_at(i) as f32)
             })
         }));
         for _ in 0..SLOT_REACH {
@@ -427,7 +439,11 @@ impl Renderer {
                 break;
             }
         }
-        for d in &mut self.display {
+        for (d, &e) in self.display.iter_mut().zip(&self.exposed) {
+            // NaN compares false: a through slot keeps its walls' glow, a notch the hotter one.
+            if d.is_nan() || e > *d {
+                *d = e;
+            }
             if d.is_nan() {
                 *d = ambient;
             }
