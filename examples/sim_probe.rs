@@ -1,5 +1,8 @@
 //! Development probe: one run, printed every half second.
 use oxycut::sim::experiment::{run_cut, ExperimentParams, Mode};
+#[path = "common/probe.rs"]
+mod probe;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let d: f64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.25);
@@ -23,22 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     println!("{:?}", r.summary);
-    let line: String = r
-        .outcome
-        .stations
-        .iter()
-        .step_by(2)
-        .map(|s| {
-            if s.through {
-                '#'
-            } else if s.sealed {
-                's'
-            } else {
-                '.'
-            }
-        })
-        .collect();
-    println!("{line}");
+    println!("{}", probe::station_line(&r.outcome));
     println!("elapsed {:?}", t0.elapsed());
     Ok(())
 }

@@ -4,6 +4,9 @@ use oxycut::hardware::Torch;
 use oxycut::path::CutPath;
 use oxycut::sim::rig::{SimRig, SimRigParams};
 use oxycut::sim::thermal::PlateParams;
+#[path = "common/probe.rs"]
+mod probe;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let d: f64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.25);
@@ -57,21 +60,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
-    let o = rig.outcome();
-    let line: String = o
-        .stations
-        .iter()
-        .step_by(2)
-        .map(|s| {
-            if s.through {
-                '#'
-            } else if s.sealed {
-                's'
-            } else {
-                '.'
-            }
-        })
-        .collect();
-    println!("{line}");
+    println!("{}", probe::station_line(&rig.outcome()));
     Ok(())
 }

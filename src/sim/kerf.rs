@@ -32,7 +32,7 @@
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
 
-use super::{non_negative, positive, thermal::Plate, SimError};
+use super::{non_negative, positive, thermal::Plate, unit_interval, SimError};
 
 /// Oxidation and kerf parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,18 +126,8 @@ impl KerfParams {
         positive("jet_radius", self.jet_radius)?;
         positive("drag_length", self.drag_length)?;
         non_negative("heat_of_oxidation", self.heat_of_oxidation)?;
-        for (field, v) in [
-            ("oxidised_fraction", self.oxidised_fraction),
-            ("heat_share", self.heat_share),
-        ] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(SimError::InvalidParameter {
-                    field,
-                    value: v,
-                    reason: "must be in [0, 1]",
-                });
-            }
-        }
+        unit_interval("oxidised_fraction", self.oxidised_fraction)?;
+        unit_interval("heat_share", self.heat_share)?;
         non_negative("downward_weight", self.downward_weight)?;
         non_negative("clear_level", self.clear_level)?;
         non_negative("swept_half_width", self.swept_half_width)?;

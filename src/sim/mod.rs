@@ -66,6 +66,18 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, SimError>
     }
 }
 
+pub(crate) fn unit_interval(field: &'static str, value: f64) -> Result<f64, SimError> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(SimError::InvalidParameter {
+            field,
+            value,
+            reason: "must be in [0, 1]",
+        })
+    }
+}
+
 pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, SimError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)

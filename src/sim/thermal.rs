@@ -15,7 +15,7 @@
 use super::{
     non_negative, positive,
     steel::{Properties, SteelTables, DENSITY, T_MAX},
-    SimError,
+    unit_interval, SimError,
 };
 
 /// Stefan–Boltzmann constant, W/m²·K⁴ (CODATA).
@@ -94,13 +94,7 @@ impl PlateParams {
             }
         }
         non_negative("convection", self.convection)?;
-        if !(0.0..=1.0).contains(&self.emissivity) {
-            return Err(SimError::InvalidParameter {
-                field: "emissivity",
-                value: self.emissivity,
-                reason: "must be in [0, 1]",
-            });
-        }
+        unit_interval("emissivity", self.emissivity)?;
         let cells = (self.length / self.cell) * (self.width / self.cell) * self.layers as f64;
         if cells > 5.0e7 {
             return Err(SimError::InvalidParameter {
