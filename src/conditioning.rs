@@ -3,6 +3,7 @@
 //! work; [`PreheatMonitor`] declares readiness when the pool's combustion state has stayed at or
 //! above a readiness level for a hold time, and gives up after a timeout.
 
+use crate::validate::{non_negative, positive, unit_interval, InvalidParameter};
 use crate::vision::PoolFeatures;
 
 /// When the surface counts as preheated.
@@ -44,28 +45,25 @@ pub enum PreheatError {
     },
 }
 
+impl From<InvalidParameter> for PreheatError {
+    fn from(e: InvalidParameter) -> Self {
+        PreheatError::InvalidParameter {
+            field: e.field,
+            value: e.value,
+            reason: e.reason,
+        }
+    }
+}
+
 impl PreheatParams {
     /// Checks the ranges documented on each field.
     ///
     /// # Errors
     /// [`PreheatError::InvalidParameter`] naming the field.
     pub fn validate(&self) -> Result<(), PreheatError> {
-        let bad = |field, value, reason| {
-            Err(PreheatError::InvalidParameter {
-                field,
-                value,
-                reason,
-            })
-        };
-        if !(0.0..=1.0).contains(&self.readiness) {
-            return bad("readiness", self.readiness, "must be in [0, 1]");
-        }
-        if !(self.hold.is_finite() && self.hold >= 0.0) {
-            return bad("hold", self.hold, "must be finite and >= 0");
-        }
-        if !(self.timeout.is_finite() && self.timeout > 0.0) {
-            return bad("timeout", self.timeout, "must be finite and > 0");
-        }
+        unit_interval("readiness", self.readiness)?;
+        non_negative("hold", self.hold)?;
+        positive("timeout", self.timeout)?;
         Ok(())
     }
 }

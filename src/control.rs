@@ -25,6 +25,7 @@
 //! `v*` the controller ramps at `±a_max`.
 
 use crate::state::StateReference;
+use crate::validate::{finite, positive, unit_interval, InvalidParameter};
 
 /// Why a control step or a controller could not be computed (paper §6 C).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -106,19 +107,9 @@ fn invalid(field: &'static str, value: f64, reason: &'static str) -> ControlErro
     }
 }
 
-fn finite_param(field: &'static str, value: f64) -> Result<f64, ControlError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(invalid(field, value, "must be finite"))
-    }
-}
-
-fn positive_param(field: &'static str, value: f64) -> Result<f64, ControlError> {
-    if finite_param(field, value)? > 0.0 {
-        Ok(value)
-    } else {
-        Err(invalid(field, value, "must be > 0"))
+impl From<InvalidParameter> for ControlError {
+    fn from(e: InvalidParameter) -> Self {
+        invalid(e.field, e.value, e.reason)
     }
 }
 
@@ -145,17 +136,15 @@ impl ControlParams {
     /// `a_max`, `reference.convexity`, `reference.intensity`, `reference.lambda`, `reference`
     /// (when `s*` itself overflows) or `filter`.
     pub fn validate(&self) -> Result<(), ControlError> {
-        positive_param("gain", self.gain)?;
-        positive_param("v_max", self.v_max)?;
-        positive_param("a_max", self.a_max)?;
+        positive("gain", self.gain)?;
+        positive("v_max", self.v_max)?;
+        positive("a_max", self.a_max)?;
         let r = &self.reference;
-        finite_param("reference.convexity", r.convexity)?;
-        finite_param("reference.intensity", r.intensity)?;
-        if !(0.0..=1.0).contains(&finite_param("reference.lambda", r.lambda)?) {
-            return Err(invalid("reference.lambda", r.lambda, "must be in [0, 1]"));
-        }
+        finite("reference.convexity", r.convexity)?;
+        finite("reference.intensity", r.intensity)?;
+        unit_interval("reference.lambda", finite("reference.lambda", r.lambda)?)?;
         // A convex combination of finite values can still round past f64::MAX.
-        finite_param("reference", r.state())?;
+        finite("reference", r.state())?;
         if let Some(alpha) = self.filter {
             if !(alpha > 0.0 && alpha <= 1.0) {
                 return Err(invalid(

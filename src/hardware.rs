@@ -20,7 +20,7 @@
 //! [`CuttingSession::tick`](crate::session::CuttingSession::tick) and applies the returned
 //! output to its hardware itself. See `examples/custom_rig.rs` for a complete rig.
 
-use crate::{path::MotionCommand, vision::RgbView};
+use crate::{frame::RgbView, path::MotionCommand};
 
 /// What went wrong with a device, in terms the session can act on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

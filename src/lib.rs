@@ -4,13 +4,14 @@
 
 pub mod conditioning;
 pub mod control;
+pub mod frame;
 pub mod hardware;
 pub mod path;
+pub mod phase;
 pub mod replay;
 pub mod session;
-#[cfg(feature = "sim")]
-pub mod sim;
 pub mod state;
 pub mod synthetic;
 pub mod telemetry;
+pub mod validate;
 pub mod vision;

@@ -329,6 +329,7 @@ mod tests {
         Ok(dir)
     }
 
+    #[cfg(feature = "image-formats")]
     #[test]
     fn frames_are_read_in_file_name_order_at_the_frame_rate(
     ) -> Result<(), Box<dyn std::error::Error>> {
@@ -344,6 +345,7 @@ mod tests {
         Ok(())
     }
 
+    #[cfg(feature = "image-formats")]
     #[test]
     fn sidecar_timestamps() -> Result<(), Box<dyn std::error::Error>> {
         let dir = dir_with_frames("csv", &["f0.png", "f1.png"])?;
@@ -364,6 +366,22 @@ mod tests {
             Err(ReplayError::Timestamps { .. })
         ));
         std::fs::remove_dir_all(&dir)?;
+        Ok(())
+    }
+
+    /// Without the decoders a frame is a typed decode error naming the file, not a panic.
+    #[cfg(not(feature = "image-formats"))]
+    #[test]
+    fn without_decoders_a_frame_is_a_decode_error() -> Result<(), Box<dyn std::error::Error>> {
+        let dir =
+            std::env::temp_dir().join(format!("oxycut-replay-nodecode-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        // A PNG signature is enough: with no decoder compiled in, the format is unsupported.
+        std::fs::write(dir.join("f0.png"), b"\x89PNG\r\n\x1a\n")?;
+        let mut seq = ImageSequence::from_dir(&dir, 10.0)?;
+        let err = seq.next_frame().err().ok_or("decoded without a decoder")?;
+        assert!(matches!(err, ReplayError::Decode { .. }), "{err}");
+        assert!(err.to_string().contains("f0.png"), "{err}");
         Ok(())
     }
 

@@ -18,52 +18,20 @@
 //! or `s` below a floor) for longer than a grace time, preheat timeout, any non-finite value.
 //! A deficient but present pool is not a fault: the controller slows down.
 
+pub use crate::phase::Phase;
+
 use crate::{
     conditioning::{PreheatError, PreheatMonitor, PreheatParams, PreheatStatus},
     control::{ControlError, ControlParams, SpeedController},
     hardware::{Camera, Error as _, ErrorKind, Frame, Torch},
     path::{CutPath, MotionCommand},
     telemetry::{Sample, TelemetrySink},
+    validate::{positive, unit_interval, InvalidParameter},
     vision::{
         CalibrationError, CalibrationParams, Calibrator, FrameAnalyzer, PoolFeatures, VisionError,
         VisionParams,
     },
 };
-
-/// The session's phase (paper §4 tasks, Fig. 2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Phase {
-    /// Flame-only frames → flame centroid and baseline (task 1). Oxygen off, torch still.
-    Calibration,
-    /// Preheating at the path's start (task 2). Oxygen off, torch still.
-    Conditioning,
-    /// Cutting (task 3): oxygen on, speed from the controller.
-    Control,
-    /// Ended cleanly (path complete or stop requested). Oxygen off, speed 0.
-    Finished,
-    /// Ended by a fault. Oxygen off, speed 0.
-    Aborted,
-}
-
-impl Phase {
-    /// The phase's name in telemetry: `calibration`, `conditioning`, `control`, `finished`,
-    /// `aborted`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Calibration => "calibration",
-            Phase::Conditioning => "conditioning",
-            Phase::Control => "control",
-            Phase::Finished => "finished",
-            Phase::Aborted => "aborted",
-        }
-    }
-
-    /// Whether the session has ended (finished or aborted).
-    pub fn is_stopped(self) -> bool {
-        matches!(self, Phase::Finished | Phase::Aborted)
-    }
-}
 
 /// How conditioning ends (paper §4, task 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +59,25 @@ pub struct SupervisorParams {
     /// During control a state below this counts as a lost pool (default 0.2, far below the
     /// paper's operating range around `s* = 0.6`).
     pub min_state: f64,
+}
+
+impl SupervisorParams {
+    /// Checks the ranges documented on each field.
+    ///
+    /// # Errors
+    /// [`SessionError::Supervisor`] naming the field.
+    pub fn validate(&self) -> Result<(), SessionError> {
+        let supervisor = |e: InvalidParameter| SessionError::Supervisor {
+            field: e.field,
+            value: e.value,
+            reason: e.reason,
+        };
+        positive("frame_timeout", self.frame_timeout).map_err(supervisor)?;
+        positive("max_dt", self.max_dt).map_err(supervisor)?;
+        positive("pool_lost_grace", self.pool_lost_grace).map_err(supervisor)?;
+        unit_interval("min_state", self.min_state).map_err(supervisor)?;
+        Ok(())
+    }
 }
 
 impl Default for SupervisorParams {
@@ -307,27 +294,7 @@ impl CuttingSession {
     /// # Errors
     /// [`SessionError`] naming the invalid parameter.
     pub fn new(params: SessionParams, path: CutPath) -> Result<Self, SessionError> {
-        let s = &params.supervisor;
-        for (field, value) in [
-            ("frame_timeout", s.frame_timeout),
-            ("max_dt", s.max_dt),
-            ("pool_lost_grace", s.pool_lost_grace),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(SessionError::Supervisor {
-                    field,
-                    value,
-                    reason: "must be finite and > 0",
-                });
-            }
-        }
-        if !(0.0..=1.0).contains(&s.min_state) {
-            return Err(SessionError::Supervisor {
-                field: "min_state",
-                value: s.min_state,
-                reason: "must be in [0, 1]",
-            });
-        }
+        params.supervisor.validate()?;
         let preheat = match params.conditioning {
             Conditioning::Automatic(p) => Some(PreheatMonitor::new(p)?),
             _ => None,

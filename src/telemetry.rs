@@ -1,9 +1,7 @@
 //! Telemetry (paper §7, Fig. 8): one [`Sample`] per tick with what the paper's plots show, and
-//! sinks that record them — a CSV file that loses nothing on abort, or memory.
+//! sinks that record them — a CSV file that loses nothing on abort (feature `csv`), or memory.
 
-use std::io::Write;
-
-use crate::session::Phase;
+use crate::phase::Phase;
 
 /// What one tick measured and commanded (paper §7: position, velocity, acceleration, pool
 /// convexity, intensity, state and their references).
@@ -52,6 +50,7 @@ pub const CSV_HEADER: [&str; 10] = [
     "pool",
 ];
 
+#[cfg(feature = "csv")]
 #[derive(serde::Serialize)]
 struct CsvRow {
     t: f64,
@@ -66,6 +65,7 @@ struct CsvRow {
     pool: Option<u8>,
 }
 
+#[cfg(feature = "csv")]
 impl From<&Sample> for CsvRow {
     fn from(s: &Sample) -> Self {
         Self {
@@ -88,6 +88,7 @@ impl From<&Sample> for CsvRow {
 #[non_exhaustive]
 pub enum TelemetryError {
     /// Writing the CSV failed.
+    #[cfg(feature = "csv")]
     #[error("telemetry CSV: {0}")]
     Csv(#[from] csv::Error),
     /// Flushing or creating the file failed.
@@ -144,13 +145,15 @@ impl TelemetrySink for NoTelemetry {
 }
 
 /// Streams samples as CSV with the header [`CSV_HEADER`]; empty fields where a value does not
-/// apply, floats in shortest round-trip form, SI units.
+/// apply, floats in shortest round-trip form, SI units (feature `csv`).
+#[cfg(feature = "csv")]
 #[derive(Debug)]
-pub struct CsvTelemetry<W: Write> {
+pub struct CsvTelemetry<W: std::io::Write> {
     writer: csv::Writer<W>,
 }
 
-impl<W: Write> CsvTelemetry<W> {
+#[cfg(feature = "csv")]
+impl<W: std::io::Write> CsvTelemetry<W> {
     /// Writes the header to `out`.
     ///
     /// # Errors
@@ -174,6 +177,7 @@ impl<W: Write> CsvTelemetry<W> {
     }
 }
 
+#[cfg(feature = "csv")]
 impl CsvTelemetry<std::fs::File> {
     /// Creates (or truncates) the CSV file at `path`.
     ///
@@ -184,7 +188,8 @@ impl CsvTelemetry<std::fs::File> {
     }
 }
 
-impl<W: Write> TelemetrySink for CsvTelemetry<W> {
+#[cfg(feature = "csv")]
+impl<W: std::io::Write> TelemetrySink for CsvTelemetry<W> {
     fn record(&mut self, sample: &Sample) -> Result<(), TelemetryError> {
         self.writer.serialize(CsvRow::from(sample))?;
         Ok(())
@@ -195,7 +200,7 @@ impl<W: Write> TelemetrySink for CsvTelemetry<W> {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "csv"))]
 mod tests {
     use super::*;
 

@@ -9,7 +9,9 @@ use oxycut::hardware::{Camera, ErrorKind, ErrorType, Frame, Torch};
 use oxycut::path::{CutPath, MotionCommand};
 use oxycut::session::{Conditioning, CuttingSession, Fault, Phase, SessionParams, StopReason};
 use oxycut::synthetic::{flame_frame, SyntheticPool};
-use oxycut::telemetry::{CsvTelemetry, Sample, TelemetryError, TelemetrySink};
+#[cfg(feature = "csv")]
+use oxycut::telemetry::CsvTelemetry;
+use oxycut::telemetry::{Sample, TelemetryError, TelemetrySink};
 use oxycut::vision::{CalibrationParams, RgbView};
 
 const W: u32 = 160;
@@ -498,6 +500,7 @@ fn telemetry_failure_aborts() {
     assert!(!torch.oxygen_on());
 }
 
+#[cfg(feature = "csv")]
 #[test]
 fn csv_telemetry_holds_every_sample_up_to_an_abort() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::env::temp_dir().join(format!("oxycut-session-{}", std::process::id()));

@@ -1,5 +1,5 @@
 //! Memory stays flat over a long run: telemetry is streamed, nothing accumulates per tick.
-//! The full 100 000-tick soak is `cargo run --release --example soak`; this is the fast variant.
+//! The full 100 000-tick soak is `cargo bench --bench soak`; this is the fast variant.
 
 mod common;
 
@@ -11,6 +11,13 @@ fn memory_stays_flat_over_many_ticks() {
     let (Some(first), Some(last)) = (chunks.first(), chunks.last()) else {
         panic!("no chunks")
     };
+    // On Linux the memory check must run: an unreadable /proc is a failure, not a skip.
+    if cfg!(target_os = "linux") {
+        assert!(
+            first.rss_kib > 0 && last.rss_kib > 0,
+            "no VmRSS in /proc/self/status: the memory check cannot run"
+        );
+    }
     if first.rss_kib > 0 {
         // Allow allocator noise, not growth per tick (18 000 ticks × even 64 B would be ≥ 1.1 MiB).
         assert!(

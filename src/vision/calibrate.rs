@@ -191,14 +191,8 @@ impl Calibrator {
     /// [`CalibrationError::NoFramesRequested`] for `frames == 0`.
     pub fn new(vision: &VisionParams, params: CalibrationParams) -> Result<Self, CalibrationError> {
         vision.validate()?;
-        if !(params.max_spread.is_finite() && params.max_spread >= 0.0) {
-            return Err(VisionError::InvalidParameter {
-                field: "max_spread",
-                value: params.max_spread,
-                reason: "must be finite and >= 0",
-            }
-            .into());
-        }
+        crate::validate::non_negative("max_spread", params.max_spread)
+            .map_err(VisionError::from)?;
         if params.frames == 0 {
             return Err(CalibrationError::NoFramesRequested);
         }

@@ -637,10 +637,10 @@ impl PoolSearch {
             }
             // The run of blue pixels through (x, y); x itself is blue.
             let (mut left, mut right) = (x as usize, x as usize);
-            while left > 0 && super::frame::blue_above(row, left - 1, cutoff) {
+            while left > 0 && crate::frame::blue_above(row, left - 1, cutoff) {
                 left -= 1;
             }
-            while right + 1 < width && super::frame::blue_above(row, right + 1, cutoff) {
+            while right + 1 < width && crate::frame::blue_above(row, right + 1, cutoff) {
                 right += 1;
             }
             self.visited.mark(y, left as u32, right as u32);
@@ -655,14 +655,14 @@ impl PoolSearch {
                 let nrow = frame.row(ny);
                 let mut nx = lo;
                 while nx <= hi {
-                    if !super::frame::blue_above(nrow, nx, cutoff) {
+                    if !crate::frame::blue_above(nrow, nx, cutoff) {
                         nx += 1;
                         continue;
                     }
                     if !self.visited.get(nx as u32, ny) {
                         self.stack.push((nx as u32, ny));
                     }
-                    while nx <= hi && super::frame::blue_above(nrow, nx, cutoff) {
+                    while nx <= hi && crate::frame::blue_above(nrow, nx, cutoff) {
                         nx += 1;
                     }
                 }

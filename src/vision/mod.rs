@@ -10,13 +10,14 @@
 
 pub mod calibrate;
 pub mod convexity;
-mod frame;
 pub mod intensity;
 pub mod segment;
 
+pub use crate::frame::{FrameError, RgbView};
 pub use calibrate::{Calibration, CalibrationError, CalibrationParams, Calibrator};
 pub use convexity::{Pixel, Pool, PoolShape};
-pub use frame::{FrameError, RgbView};
+
+use crate::validate::{finite, non_negative, positive, unit_interval, InvalidParameter};
 pub use intensity::ColorWeights;
 pub use segment::{ClassMap, PoolClass, Thresholds};
 
@@ -104,19 +105,9 @@ fn invalid(field: &'static str, value: f64, reason: &'static str) -> VisionError
     }
 }
 
-fn finite(field: &'static str, value: f64) -> Result<f64, VisionError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(invalid(field, value, "must be finite"))
-    }
-}
-
-fn positive(field: &'static str, value: f64) -> Result<f64, VisionError> {
-    if finite(field, value)? > 0.0 {
-        Ok(value)
-    } else {
-        Err(invalid(field, value, "must be > 0"))
+impl From<InvalidParameter> for VisionError {
+    fn from(e: InvalidParameter) -> Self {
+        invalid(e.field, e.value, e.reason)
     }
 }
 
@@ -153,13 +144,9 @@ impl VisionParams {
                 "must be <= 1e100 (the sum must stay finite)",
             ));
         }
-        if finite("max_distance", self.max_distance)? < 0.0 {
-            return Err(invalid("max_distance", self.max_distance, "must be >= 0"));
-        }
+        non_negative("max_distance", self.max_distance)?;
         positive("saturation", self.saturation)?;
-        if !(0.0..=1.0).contains(&finite("lambda", self.lambda)?) {
-            return Err(invalid("lambda", self.lambda, "must be in [0, 1]"));
-        }
+        unit_interval("lambda", finite("lambda", self.lambda)?)?;
         Ok(())
     }
 }

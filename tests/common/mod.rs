@@ -1,2 +1,3 @@
 pub mod invariants;
+#[cfg(feature = "csv")]
 pub mod soak;

@@ -1,4 +1,4 @@
-//! The long-run soak shared by `examples/soak.rs` and `tests/soak.rs`: the session ticked over
+//! The long-run soak shared by `benches/soak.rs` and `tests/soak.rs`: the session ticked over
 //! many synthetic frames with telemetry streamed to a file, measuring memory and time per chunk.
 
 #![allow(dead_code)]

@@ -12,7 +12,7 @@
 //! Coordinates: `x` along the plate (the cut runs along +x), `y` across it with `y = 0` on the
 //! centre row, `z` down from the top surface (layer 0).
 
-use super::{
+use crate::{
     non_negative, positive,
     steel::{Properties, SteelTables, DENSITY, T_MAX},
     unit_interval, SimError,
@@ -142,10 +142,10 @@ impl Plate {
     /// A plate at its initial temperature.
     ///
     /// ```
-    /// use oxycut::sim::thermal::{Plate, PlateParams};
+    /// use oxycut_sim::thermal::{Plate, PlateParams};
     /// let plate = Plate::new(PlateParams { length: 0.02, width: 0.01, ..PlateParams::default() })?;
     /// assert_eq!(plate.dims(), (40, 21, 4)); // ny is odd so that a row lies on y = 0
-    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// # Ok::<(), oxycut_sim::SimError>(())
     /// ```
     ///
     /// # Errors
@@ -354,11 +354,11 @@ impl Plate {
     /// One explicit step of `dt` s: conduction, flame, surface losses.
     ///
     /// ```
-    /// use oxycut::sim::thermal::{Plate, PlateParams};
+    /// use oxycut_sim::thermal::{Plate, PlateParams};
     /// let mut plate = Plate::new(PlateParams { length: 0.01, width: 0.01, ..PlateParams::default() })?;
     /// assert!(plate.step(10.0 * plate.stable_dt(), None).is_err());
     /// plate.step(plate.stable_dt(), None)?;
-    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// # Ok::<(), oxycut_sim::SimError>(())
     /// ```
     ///
     /// # Errors

@@ -1,5 +1,5 @@
 //! Development probe: one run, printed every half second.
-use oxycut::sim::experiment::{run_cut, ExperimentParams, Mode};
+use oxycut_sim::experiment::{run_cut, ExperimentParams, Mode};
 #[path = "common/probe.rs"]
 mod probe;
 

@@ -1,8 +1,8 @@
-//! `synth_frames`: writes synthetic layered pool frames (and a flame-only frame) as PNGs, for
+//! `oxycut synth`: writes synthetic layered pool frames (and a flame-only frame) as PNGs, for
 //! trying `analyze` and timing it without a camera.
 //!
 //! ```text
-//! cargo run --release --example synth_frames -- --out DIR [--size 640x480] [--count 8] [--seed 1]
+//! oxycut synth --out DIR [--size 640x480] [--count 8] [--seed 1]
 //! ```
 //!
 //! The pools are centred near the frame centre, which is where the flame-only frame
@@ -11,12 +11,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::Parser;
 use oxycut::synthetic::{flame_frame, Lobe, Spark, SyntheticPool};
 
 /// Synthetic heat pool frames for `analyze`.
-#[derive(Parser, Debug)]
-struct Args {
+#[derive(clap::Args, Debug)]
+pub struct Args {
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -37,8 +36,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((parse(w)?, parse(h)?))
 }
 
-fn main() -> ExitCode {
-    let args = Args::parse();
+/// Runs `oxycut synth`: exit 0, 1 when a frame could not be written, 2 when the directory
+/// could not be made.
+pub fn main(args: &Args) -> ExitCode {
     let (w, h) = args.size;
     let center = (f64::from(w) / 2.0, f64::from(h) / 2.0);
     if let Err(e) = std::fs::create_dir_all(&args.out) {

@@ -10,7 +10,7 @@
 
 use image::RgbImage;
 
-use super::{positive, thermal::Plate, SimError};
+use crate::{positive, thermal::Plate, SimError};
 
 /// Planck's second radiation constant `c2 = hc/k`, m·K (CODATA).
 pub const C2: f64 = 1.438_776_877e-2;
@@ -21,7 +21,7 @@ pub const C1L: f64 = 1.191_042_972e-16;
 /// Spectral radiance of a black body, W/(m²·sr·m), at wavelength `lambda` (m) and `t_kelvin`.
 ///
 /// ```
-/// use oxycut::sim::camera::planck;
+/// use oxycut_sim::camera::planck;
 /// assert!(planck(460e-9, 1400.0) > planck(460e-9, 1300.0)); // hotter is brighter
 /// assert!(planck(600e-9, 1200.0) > planck(460e-9, 1200.0)); // red before blue
 /// ```
@@ -144,9 +144,9 @@ impl CameraParams {
         positive("blue_cutoff_temperature", self.blue_cutoff_temperature)?;
         positive("reference_dn", self.reference_dn)?;
         positive("full_well", self.full_well)?;
-        super::non_negative("read_noise", self.read_noise)?;
-        super::non_negative("prnu", self.prnu)?;
-        super::non_negative("spark_rate", self.spark_rate)?;
+        crate::non_negative("read_noise", self.read_noise)?;
+        crate::non_negative("prnu", self.prnu)?;
+        crate::non_negative("spark_rate", self.spark_rate)?;
         for (i, (&p, &t)) in self.peaks.iter().zip(&self.tint).enumerate() {
             positive(["peaks.r", "peaks.g", "peaks.b"][i % 3], p)?;
             positive(["tint.r", "tint.g", "tint.b"][i % 3], t)?;
@@ -158,7 +158,7 @@ impl CameraParams {
     /// 5: 1.9 %).
     ///
     /// ```
-    /// use oxycut::sim::camera::CameraParams;
+    /// use oxycut_sim::camera::CameraParams;
     /// let t = CameraParams { shade: 5.0, ..CameraParams::default() }.shade_transmittance();
     /// assert!((t - 0.0193).abs() < 1e-4);
     /// ```
@@ -243,11 +243,11 @@ impl Renderer {
     /// Mean (noise-free, unclipped) DN per channel of a surface at `t` °C.
     ///
     /// ```
-    /// use oxycut::sim::camera::{CameraParams, Renderer};
+    /// use oxycut_sim::camera::{CameraParams, Renderer};
     /// let r = Renderer::new(CameraParams::default(), 1)?;
     /// let [red, green, blue] = r.mean_signal(950.0);
     /// assert!((blue - 200.0).abs() < 1.0 && green > blue && red > blue);
-    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// # Ok::<(), oxycut_sim::SimError>(())
     /// ```
     pub fn mean_signal(&self, t: f64) -> [f64; 3] {
         let x = t.clamp(0.0, 3000.0);
@@ -516,7 +516,7 @@ fn normal(h: u64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::thermal::PlateParams;
+    use crate::thermal::PlateParams;
 
     #[test]
     fn emission_is_monotone_and_blue_crosses_last() -> Result<(), SimError> {

@@ -1,6 +1,6 @@
 //! Shared by the development probes.
 
-use oxycut::sim::kerf::CutOutcome;
+use oxycut_sim::kerf::CutOutcome;
 
 /// The cut along the path, every other station: `#` through, `s` sealed, `.` neither.
 pub fn station_line(outcome: &CutOutcome) -> String {

@@ -9,13 +9,13 @@
 
 use nalgebra::Point3;
 
-use super::{
+use crate::{
     kerf::CutOutcome,
     rig::{SimRig, SimRigParams},
     thermal::PlateParams,
     SimError,
 };
-use crate::{
+use oxycut::{
     path::CutPath,
     session::{Conditioning, CuttingSession, Phase, SessionParams, StopReason},
     telemetry::Sample,
@@ -168,10 +168,10 @@ pub struct RunResult {
 /// Runs one cut of the experiment (paper §7) on a fresh plate of `thickness_in` inches.
 ///
 /// ```no_run
-/// use oxycut::sim::experiment::{run_cut, ExperimentParams, Mode};
+/// use oxycut_sim::experiment::{run_cut, ExperimentParams, Mode};
 /// let run = run_cut(0.25, Mode::Controlled, &ExperimentParams::default())?;
 /// println!("{}", run.summary.csv_row());
-/// # Ok::<(), oxycut::sim::SimError>(())
+/// # Ok::<(), oxycut_sim::SimError>(())
 /// ```
 ///
 /// # Errors
@@ -183,7 +183,7 @@ pub fn run_cut(
 ) -> Result<RunResult, SimError> {
     let rig_params = SimRigParams {
         plate: PlateParams {
-            thickness: super::positive("thickness_in", thickness_in)? * 0.0254,
+            thickness: crate::positive("thickness_in", thickness_in)? * 0.0254,
             length: params.path_length + 2.0 * params.margin,
             width: params.width,
             ..params.rig.plate

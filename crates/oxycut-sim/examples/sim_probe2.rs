@@ -2,8 +2,8 @@
 use nalgebra::Point3;
 use oxycut::hardware::Torch;
 use oxycut::path::CutPath;
-use oxycut::sim::rig::{SimRig, SimRigParams};
-use oxycut::sim::thermal::PlateParams;
+use oxycut_sim::rig::{SimRig, SimRigParams};
+use oxycut_sim::thermal::PlateParams;
 #[path = "common/probe.rs"]
 mod probe;
 

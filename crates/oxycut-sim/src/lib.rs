@@ -1,6 +1,6 @@
-//! The physics simulator (feature `sim`): a steel plate under a moving oxy-fuel torch, the cut it
+//! The physics simulator of `oxycut`: a steel plate under a moving oxy-fuel torch, the cut it
 //! leaves, and the eye-in-hand camera that watches it — so that
-//! [`CuttingSession::run`](crate::session::CuttingSession::run) cuts simulated steel with exactly
+//! [`CuttingSession::run`](oxycut::session::CuttingSession::run) cuts simulated steel with exactly
 //! the code that cuts real steel, and the paper's experiment (§7) can be rerun.
 //!
 //! | module | concept | source |
@@ -14,7 +14,15 @@
 //! | [`experiment`] | the paper's nine cuts (three plates × slow / fast / controlled) | paper §7 |
 //!
 //! Every constant names its source; those fitted to make the model's outcome match the paper's
-//! qualitative findings are marked *calibrated* with the reason.
+//! qualitative findings are marked *calibrated* with the reason. The physics and its sources are
+//! in the repository's `SIM_STATUS.md`; `oxycut experiment` (the `oxycut-cli` crate) runs the
+//! experiment and draws its figures.
+
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+
+use oxycut::validate::InvalidParameter;
+pub(crate) use oxycut::validate::{non_negative, positive, unit_interval};
 
 pub mod camera;
 pub mod experiment;
@@ -54,38 +62,12 @@ pub enum SimError {
     Telemetry(String),
 }
 
-pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, SimError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(SimError::InvalidParameter {
-            field,
-            value,
-            reason: "must be finite and > 0",
-        })
-    }
-}
-
-pub(crate) fn unit_interval(field: &'static str, value: f64) -> Result<f64, SimError> {
-    if (0.0..=1.0).contains(&value) {
-        Ok(value)
-    } else {
-        Err(SimError::InvalidParameter {
-            field,
-            value,
-            reason: "must be in [0, 1]",
-        })
-    }
-}
-
-pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, SimError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(SimError::InvalidParameter {
-            field,
-            value,
-            reason: "must be finite and >= 0",
-        })
+impl From<InvalidParameter> for SimError {
+    fn from(e: InvalidParameter) -> Self {
+        SimError::InvalidParameter {
+            field: e.field,
+            value: e.value,
+            reason: e.reason,
+        }
     }
 }

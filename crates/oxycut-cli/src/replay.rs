@@ -1,9 +1,9 @@
-//! `replay`: runs the whole cutting session (paper §4 tasks, §6 controller) on footage recorded
+//! `oxycut replay`: runs the whole cutting session (paper §4 tasks, §6 controller) on footage recorded
 //! from a rig, against a dry-run torch, and writes the telemetry — what the controller would
 //! have done, before risking steel.
 //!
 //! ```text
-//! cargo run --release --example replay -- --frames DIR --fps F --calibration-frames N \
+//! oxycut replay --frames DIR --fps F --calibration-frames N \
 //!     (--preheat-frames M | --auto-preheat) [--path-length L] [--thresholds R,G,B] --telemetry OUT.csv
 //! ```
 //!
@@ -19,10 +19,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{ArgGroup, Parser};
-
-#[path = "common/cli.rs"]
-mod cli;
+use clap::ArgGroup;
 use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
 use oxycut::path::CutPath;
@@ -32,9 +29,9 @@ use oxycut::telemetry::CsvTelemetry;
 use oxycut::vision::{CalibrationParams, Thresholds, VisionParams};
 
 /// Replays recorded frames through the cutting session with a dry-run torch.
-#[derive(Parser, Debug)]
-#[command(name = "replay", version, group(ArgGroup::new("preheat").required(true).args(["preheat_frames", "auto_preheat"])))]
-struct Args {
+#[derive(clap::Args, Debug)]
+#[command(group(ArgGroup::new("preheat").required(true).args(["preheat_frames", "auto_preheat"])))]
+pub struct Args {
     /// Directory of frames, replayed in file-name order.
     #[arg(long, value_name = "DIR")]
     frames: PathBuf,
@@ -175,12 +172,9 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     })
 }
 
-fn main() -> ExitCode {
-    let args = match cli::parse::<Args>() {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    run(&args).unwrap_or_else(|e| {
+/// Runs `oxycut replay` (exit codes in the module docs).
+pub fn main(args: &Args) -> ExitCode {
+    run(args).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         ExitCode::from(2)
     })

@@ -1,4 +1,6 @@
-//! Borrowed RGB8 frames: the zero-copy input of every vision function.
+//! Borrowed camera frames: the zero-copy input of every vision function, and what a
+//! [`Camera`](crate::hardware::Camera) hands out. Its own module, so `hardware` and `vision` both
+//! depend on it and not on each other.
 
 use image::RgbImage;
 

@@ -1,5 +1,4 @@
-//! Argument parsing shared by the examples: a bad argument is one line on stderr, not the
-//! whole usage text.
+//! Argument parsing: a bad argument is one line on stderr, not the whole usage text.
 
 use std::process::ExitCode;
 

@@ -15,7 +15,7 @@ fn bessel_i0_small(x: f64) -> f64 {
 /// |ε| < 1e-8; 9.8.6 for `x ≥ 2`, relative |ε| < 1.9e-7). Returns `+∞` at 0 and NaN below.
 ///
 /// ```
-/// use oxycut::sim::rosenthal::bessel_k0;
+/// use oxycut_sim::rosenthal::bessel_k0;
 /// assert!((bessel_k0(1.0) - 0.42102443824).abs() < 1e-7);
 /// ```
 pub fn bessel_k0(x: f64) -> f64 {
@@ -49,7 +49,7 @@ pub fn bessel_k0(x: f64) -> f64 {
 /// `q/(2πkd) · exp(−vξ/2α) · K0(v·r/2α)`, `r = √(ξ²+y²)` (`notes/simulator-physics.md`).
 ///
 /// ```
-/// use oxycut::sim::rosenthal::thin_plate_rise;
+/// use oxycut_sim::rosenthal::thin_plate_rise;
 /// let ahead = thin_plate_rise(1000.0, 0.01, 0.006, 30.0, 6e-6, 0.003, 0.0);
 /// let behind = thin_plate_rise(1000.0, 0.01, 0.006, 30.0, 6e-6, -0.003, 0.0);
 /// assert!(behind > ahead); // the hot tail trails the source
@@ -64,7 +64,7 @@ pub fn thin_plate_rise(q: f64, v: f64, d: f64, k: f64, alpha: f64, xi: f64, y: f
 /// `q/(2πkR) · exp(−v(ξ+R)/2α)`, `R = √(ξ²+y²+z²)` (`notes/simulator-physics.md`).
 ///
 /// ```
-/// use oxycut::sim::rosenthal::thick_plate_rise;
+/// use oxycut_sim::rosenthal::thick_plate_rise;
 /// assert!(thick_plate_rise(1000.0, 0.01, 30.0, 6e-6, -0.002, 0.0, 0.001) > 0.0);
 /// ```
 pub fn thick_plate_rise(q: f64, v: f64, k: f64, alpha: f64, xi: f64, y: f64, z: f64) -> f64 {
@@ -75,7 +75,7 @@ pub fn thick_plate_rise(q: f64, v: f64, k: f64, alpha: f64, xi: f64, y: f64, z: 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::{
+    use crate::{
         steel::{Properties, DENSITY},
         thermal::{Flame, Plate, PlateParams},
         SimError,

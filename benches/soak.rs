@@ -1,29 +1,58 @@
 //! `soak`: runs the cutting session for many ticks (default 100 000, about 55 min of video at
 //! 30 fps) on synthetic frames with telemetry streamed to a file, and shows that memory stays
-//! flat and the time per tick does not drift.
+//! flat and the time per tick does not drift. `tests/soak.rs` is its fast variant.
 //!
 //! ```text
-//! cargo run --release --example soak [-- --ticks N --size WxH]
+//! cargo bench --bench soak [-- --ticks N --size WxH]
 //! ```
 
 #[path = "../tests/common/soak.rs"]
 mod soak;
 
-use clap::Parser;
-
 /// Long-run soak of the session.
-#[derive(Parser, Debug)]
+#[derive(Debug)]
 struct Args {
     /// Ticks to run.
-    #[arg(long, default_value_t = 100_000)]
     ticks: usize,
     /// Frame size WIDTHxHEIGHT.
-    #[arg(long, default_value = "320x240")]
     size: String,
 }
 
+/// `--ticks N` and `--size WxH`; cargo's own `--bench` is ignored.
+fn args() -> Result<Args, String> {
+    let mut args = Args {
+        ticks: 100_000,
+        size: "320x240".into(),
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        match flag.as_str() {
+            "--ticks" => {
+                let v = it.next().unwrap_or_default();
+                args.ticks = v
+                    .parse()
+                    .map_err(|_| format!("--ticks {v:?} is not a count"))?;
+            }
+            "--size" => args.size = it.next().unwrap_or_default(),
+            "--bench" => {}
+            other => {
+                return Err(format!(
+                    "unexpected argument {other:?} (--ticks N, --size WxH)"
+                ))
+            }
+        }
+    }
+    Ok(args)
+}
+
 fn main() -> std::process::ExitCode {
-    let args = Args::parse();
+    let args = match args() {
+        Ok(args) => args,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return std::process::ExitCode::from(2);
+        }
+    };
     let Some((w, h)) = args
         .size
         .split_once('x')

@@ -1,7 +1,7 @@
 //! Mild-steel properties (EN 1993-1-2 §3.4) and the enthalpy tables the explicit thermal model
 //! uses to go between specific enthalpy and temperature.
 
-use super::SimError;
+use crate::SimError;
 
 /// Density of steel, kg/m³ (EN 1993-1-2 §3.2.2), constant with temperature.
 pub const DENSITY: f64 = 7850.0;
@@ -44,7 +44,7 @@ impl Default for Properties {
 /// Conductivity of carbon steel at `t` °C, W/m·K (EN 1993-1-2 §3.4.1.3).
 ///
 /// ```
-/// use oxycut::sim::steel::en1993_conductivity;
+/// use oxycut_sim::steel::en1993_conductivity;
 /// assert_eq!(en1993_conductivity(20.0), 54.0 - 0.0333 * 20.0);
 /// assert_eq!(en1993_conductivity(1000.0), 27.3);
 /// ```
@@ -60,7 +60,7 @@ pub fn en1993_conductivity(t: f64) -> f64 {
 /// 1200 °C, without latent heat.
 ///
 /// ```
-/// use oxycut::sim::steel::en1993_specific_heat;
+/// use oxycut_sim::steel::en1993_specific_heat;
 /// assert!((en1993_specific_heat(20.0) - 439.8).abs() < 0.1);
 /// assert!(en1993_specific_heat(735.0) > 4000.0); // the magnetic transition peak
 /// assert_eq!(en1993_specific_heat(1000.0), 650.0);
@@ -115,8 +115,8 @@ impl SteelTables {
                 conductivity,
                 specific_heat,
             } => {
-                super::positive("properties.conductivity", conductivity)?;
-                super::positive("properties.specific_heat", specific_heat)?;
+                crate::positive("properties.conductivity", conductivity)?;
+                crate::positive("properties.specific_heat", specific_heat)?;
                 (
                     Box::new(move |_| conductivity),
                     Box::new(move |_| specific_heat),

@@ -1,7 +1,6 @@
 //! The simulated experiment (paper §7) through the real session.
-#![cfg(feature = "sim")]
 
-use oxycut::sim::experiment::{run_cut, ExperimentParams, Mode, RunSummary, THICKNESSES_IN};
+use oxycut_sim::experiment::{run_cut, ExperimentParams, Mode, RunSummary, THICKNESSES_IN};
 
 #[test]
 fn a_simulated_cut_is_deterministic_and_conditioning_sees_ignition() {

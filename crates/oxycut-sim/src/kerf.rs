@@ -32,7 +32,7 @@
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
 
-use super::{non_negative, positive, thermal::Plate, unit_interval, SimError};
+use crate::{non_negative, positive, thermal::Plate, unit_interval, SimError};
 
 /// Oxidation and kerf parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -301,12 +301,12 @@ impl Kerf {
     /// Advances the oxidation and the kerf by `dt` s, after a thermal step.
     ///
     /// ```
-    /// use oxycut::sim::{kerf::{Jet, Kerf, KerfParams}, thermal::{Plate, PlateParams}};
+    /// use oxycut_sim::{kerf::{Jet, Kerf, KerfParams}, thermal::{Plate, PlateParams}};
     /// let mut plate = Plate::new(PlateParams { length: 0.01, width: 0.006, ..PlateParams::default() })?;
     /// let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
     /// kerf.step(&mut plate, 1e-3, &Jet { x: 0.005, y: 0.0, oxygen: true })?; // cold: no burning
     /// assert_eq!(kerf.burnt_mass(), 0.0);
-    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// # Ok::<(), oxycut_sim::SimError>(())
     /// ```
     ///
     /// # Errors
@@ -325,7 +325,7 @@ impl Kerf {
         let p = self.params;
         let (nx, ny, nz) = plate.dims();
         let h = plate.params().cell;
-        let cell_mass = super::steel::DENSITY * h * h * plate.dz();
+        let cell_mass = crate::steel::DENSITY * h * h * plate.dz();
         let reach_back = 8.0 * p.drag_length;
         let lo = (((jet.x - reach_back) / h).floor().max(0.0)) as usize;
         let hi = ((((jet.x + p.jet_radius) / h).ceil().max(0.0)) as usize).min(nx);
@@ -592,7 +592,7 @@ impl Kerf {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::thermal::PlateParams;
+    use crate::thermal::PlateParams;
 
     fn plate() -> Result<Plate, SimError> {
         Plate::new(PlateParams {

@@ -1,7 +1,7 @@
-//! `analyze`: the paper's per-frame vision feedback (§5) over recorded frames, as CSV.
+//! `oxycut analyze`: the paper's per-frame vision feedback (§5) over recorded frames, as CSV.
 //!
 //! ```text
-//! cargo run --release --example analyze -- [OPTIONS] FRAME...
+//! oxycut analyze [OPTIONS] FRAME...
 //! ```
 //!
 //! Standard output: `frame,pool,contour_area,hull_area,convexity,raw_intensity,intensity,state`,
@@ -18,10 +18,6 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use clap::Parser;
-
-#[path = "common/cli.rs"]
-mod cli;
 use image::{Rgb, RgbImage};
 use oxycut::vision::{
     analyze_batch, segment::segment, Calibration, CalibrationParams, Calibrator, Centroid,
@@ -30,9 +26,8 @@ use oxycut::vision::{
 
 /// The paper's vision feedback (Akl et al. §5) on recorded frames: pool convexity, intensity and
 /// combustion state per frame, as CSV on standard output.
-#[derive(Parser, Debug)]
-#[command(name = "analyze", version)]
-struct Args {
+#[derive(clap::Args, Debug)]
+pub struct Args {
     /// Per-channel cutoffs R,G,B (0-255; a channel is on when strictly greater).
     #[arg(long, value_name = "R,G,B", value_parser = parse_thresholds)]
     thresholds: Option<Thresholds>,
@@ -320,12 +315,10 @@ fn run(args: &Args) -> Result<bool, String> {
     Ok(all_ok)
 }
 
-fn main() -> ExitCode {
-    let args = match cli::parse::<Args>() {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    match run(&args) {
+/// Runs `oxycut analyze`: exit 0 when every frame was analysed, 1 when some could not be read
+/// or written, 2 for unusable arguments.
+pub fn main(args: &Args) -> ExitCode {
+    match run(args) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(e) => {

@@ -1,6 +1,6 @@
 //! [`SimRig`]: the simulated plate, torch and camera behind the crate's hardware traits (paper
 //! §7's rig: a camera, a 1-DOF motion axis along a straight path and the oxygen bypass), so that
-//! [`CuttingSession::run`](crate::session::CuttingSession::run) cuts simulated steel with the
+//! [`CuttingSession::run`](oxycut::session::CuttingSession::run) cuts simulated steel with the
 //! code that cuts real steel.
 //!
 //! Each [`Camera::next_frame`] advances the physics by one frame interval at the last commanded
@@ -17,14 +17,14 @@ use std::rc::Rc;
 
 use image::RgbImage;
 
-use super::{
+use crate::{
     camera::{CameraParams, Renderer},
     kerf::{CutOutcome, Jet, Kerf, KerfParams},
     positive,
     thermal::{Flame, Plate, PlateParams},
     SimError,
 };
-use crate::{
+use oxycut::{
     hardware::{Camera, ErrorType, Frame, Torch},
     path::MotionCommand,
     vision::RgbView,
@@ -143,7 +143,7 @@ impl SimRig {
     /// A rig with a cold, uncut plate and the torch in the air.
     ///
     /// ```
-    /// use oxycut::sim::{rig::{SimRig, SimRigParams}, thermal::PlateParams, camera::CameraParams};
+    /// use oxycut_sim::{rig::{SimRig, SimRigParams}, thermal::PlateParams, camera::CameraParams};
     /// let params = SimRigParams {
     ///     plate: PlateParams { length: 0.03, ..PlateParams::default() },
     ///     camera: CameraParams { width: 64, height: 48, ..CameraParams::default() },
@@ -153,7 +153,7 @@ impl SimRig {
     /// };
     /// let rig = SimRig::new(params)?;
     /// assert_eq!(rig.time(), 0.0);
-    /// # Ok::<(), oxycut::sim::SimError>(())
+    /// # Ok::<(), oxycut_sim::SimError>(())
     /// ```
     ///
     /// # Errors
@@ -161,12 +161,12 @@ impl SimRig {
     /// on the plate.
     pub fn new(params: SimRigParams) -> Result<Self, SimError> {
         positive("flame_sigma", params.flame_sigma)?;
-        super::non_negative("flame_power", params.flame_power)?;
+        crate::non_negative("flame_power", params.flame_power)?;
         positive("fps", params.fps)?;
         positive("path_length", params.path_length)?;
         positive("max_time", params.max_time)?;
-        super::non_negative("cool_down", params.cool_down)?;
-        super::non_negative("path_start", params.path_start)?;
+        crate::non_negative("cool_down", params.cool_down)?;
+        crate::non_negative("path_start", params.path_start)?;
         if params.path_start + params.path_length > params.plate.length {
             return Err(SimError::InvalidParameter {
                 field: "path_length",
@@ -192,7 +192,7 @@ impl SimRig {
         })
     }
 
-    /// The torch handle to give [`CuttingSession::run`](crate::session::CuttingSession::run).
+    /// The torch handle to give [`CuttingSession::run`](oxycut::session::CuttingSession::run).
     pub fn torch(&self) -> SimTorch {
         SimTorch {
             controls: Rc::clone(&self.controls),
@@ -244,7 +244,7 @@ impl SimRig {
     /// # Errors
     /// [`SimError::InvalidParameter`] for a negative or non-finite duration.
     pub fn advance(&mut self, duration: f64) -> Result<(), SimError> {
-        super::non_negative("duration", duration)?;
+        crate::non_negative("duration", duration)?;
         let limit = self.plate.stable_dt();
         let n = (duration / (0.95 * limit)).ceil().max(1.0) as usize;
         let dt = duration / n as f64;

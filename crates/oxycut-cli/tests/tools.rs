@@ -1,4 +1,4 @@
-//! Bad input at the tools (`analyze`, `replay`): a one-line error naming the input and the
+//! Bad input at the tools (`oxycut analyze`, `oxycut replay`): a one-line error naming the input and the
 //! problem, a non-zero exit, never a panic; valid frames in the same call are still processed.
 
 use std::path::{Path, PathBuf};
@@ -7,15 +7,11 @@ use std::process::{Command, Output};
 use image::{ImageBuffer, Luma, Rgb, RgbImage, Rgba};
 use oxycut::synthetic::{flame_frame, SyntheticPool};
 
-/// An example binary built by `cargo test` (target/<profile>/examples/NAME).
+/// `oxycut SUBCOMMAND`, the binary this crate builds.
 fn example(name: &str) -> Command {
-    let exe = std::env::current_exe().unwrap_or_default();
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .map(|p| p.join("examples"))
-        .unwrap_or_default();
-    Command::new(dir.join(format!("{name}{}", std::env::consts::EXE_SUFFIX)))
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_oxycut"));
+    cmd.arg(name);
+    cmd
 }
 
 fn run(cmd: &mut Command) -> (Option<i32>, String, String) {

@@ -1,9 +1,9 @@
-//! `cut_experiment`: the paper's experiment (§7) on simulated steel — three plates (0.250,
+//! `oxycut experiment`: the paper's experiment (§7) on simulated steel — three plates (0.250,
 //! 0.375, 0.500 in) × three modes (constant 0.2 cm/s `slow`, constant 3.2 cm/s `fast`, vision
 //! `controlled` with the paper's gains and limits, one parameter set for every plate).
 //!
 //! ```text
-//! cargo run --release --example cut_experiment [-- --out DIR] [--quick]
+//! oxycut experiment [--out DIR] [--quick] [--seed N]
 //! ```
 //!
 //! Every run goes through the same `CuttingSession::run` that drives a real rig: calibration on
@@ -24,12 +24,11 @@ use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::Parser;
 use oxycut::session::Phase;
-use oxycut::sim::experiment::{
+use oxycut::telemetry::{CsvTelemetry, Sample, TelemetrySink};
+use oxycut_sim::experiment::{
     run_cut, ExperimentParams, Mode, RunResult, SUMMARY_HEADER, THICKNESSES_IN,
 };
-use oxycut::telemetry::{CsvTelemetry, Sample, TelemetrySink};
 use plotters::prelude::*;
 use rayon::prelude::*;
 
@@ -37,9 +36,8 @@ use rayon::prelude::*;
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Reruns the paper's cutting experiment on the simulator.
-#[derive(Parser, Debug)]
-#[command(name = "cut_experiment")]
-struct Args {
+#[derive(clap::Args, Debug)]
+pub struct Args {
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "target/cut_experiment")]
     out: PathBuf,
@@ -51,8 +49,11 @@ struct Args {
     seed: u64,
 }
 
-fn main() -> Result<(), Box<dyn Error>> {
-    let args = Args::parse();
+/// Runs `oxycut experiment`.
+///
+/// # Errors
+/// When a run fails or an output cannot be written.
+pub fn main(args: &Args) -> Result<(), Box<dyn Error>> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| "the bundled font assets/DejaVuSans.ttf is invalid")?;
     std::fs::create_dir_all(&args.out)?;
