@@ -15,7 +15,8 @@
 //! of stream, no frame within the timeout ([`CuttingSession::watchdog`]), a timestamp that is
 //! not finite or does not increase, a frame interval above the maximum, a frame size change,
 //! an actuator or telemetry error, calibration failure, the pool lost during control (no pool
-//! or `s` below a floor) for longer than a grace time, preheat timeout, any non-finite value.
+//! or `s` below a floor) for longer than a grace time, preheat or conditioning timeout, any
+//! non-finite value.
 //! A deficient but present pool is not a fault: the controller slows down.
 
 pub use crate::phase::Phase;
@@ -37,12 +38,51 @@ use crate::{
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Conditioning {
-    /// When the operator calls [`CuttingSession::trigger_control`] (the paper's experiments).
-    External,
+    /// When the operator triggers control (the paper's experiments): with
+    /// [`CuttingSession::trigger_control`] between ticks, or from another thread while
+    /// [`CuttingSession::run`] holds the session, through a [`ControlTrigger`]. The session
+    /// aborts with [`Fault::ConditioningTimeout`] when no trigger came within `timeout`.
+    External {
+        /// Longest conditioning before the session aborts, s (finite and > 0; 60 in
+        /// [`Conditioning::external`]).
+        timeout: f64,
+    },
     /// After this many conditioning frames; control starts on the next frame.
     Frames(usize),
     /// When the [`PreheatMonitor`] declares the surface ready; control starts on the next frame.
     Automatic(PreheatParams),
+}
+
+impl Conditioning {
+    /// [`Conditioning::External`] with the default 60 s timeout (the preheat timeout of
+    /// [`PreheatParams::default`]).
+    pub fn external() -> Self {
+        Conditioning::External {
+            timeout: PreheatParams::default().timeout,
+        }
+    }
+}
+
+/// The operator's "start cutting" button for a session that [`CuttingSession::run`] holds
+/// (paper §7: conditioning ends "by manual inspection"). Cheap to clone; `Send + Sync`, so a UI
+/// or teleoperation thread can [`fire`](Self::fire) it.
+///
+/// A trigger counts only while the session is conditioning: one fired before conditioning
+/// began is forgotten when it begins, so a press during calibration never skips the preheat.
+/// It works in every conditioning mode (an operator may end an automatic preheat early).
+#[derive(Debug, Clone, Default)]
+pub struct ControlTrigger(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl ControlTrigger {
+    /// Asks the session to start control on its next frame.
+    pub fn fire(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+
+    /// Whether a trigger is pending, clearing it.
+    fn take(&self) -> bool {
+        self.0.swap(false, std::sync::atomic::Ordering::SeqCst)
+    }
 }
 
 /// Limits the supervisor enforces.
@@ -228,6 +268,12 @@ pub enum Fault {
         /// The timeout, s.
         timeout: f64,
     },
+    /// External conditioning: no trigger within the timeout.
+    #[error("no control trigger within the conditioning timeout of {timeout} s")]
+    ConditioningTimeout {
+        /// The timeout, s.
+        timeout: f64,
+    },
     /// A value that must be finite was not.
     #[error("non-finite {what}")]
     NonFinite {
@@ -286,6 +332,10 @@ pub struct CuttingSession {
     constant_speed: Option<f64>,
     /// Speed of the latest control command, m/s (0 before the first control tick).
     commanded_speed: f64,
+    /// The operator's trigger, shared with every [`ControlTrigger`] handed out.
+    trigger: ControlTrigger,
+    /// Timestamp of the first conditioning frame.
+    conditioning_since: Option<f64>,
 }
 
 impl CuttingSession {
@@ -297,7 +347,17 @@ impl CuttingSession {
         params.supervisor.validate()?;
         let preheat = match params.conditioning {
             Conditioning::Automatic(p) => Some(PreheatMonitor::new(p)?),
-            _ => None,
+            Conditioning::External { timeout } => {
+                positive("conditioning.timeout", timeout).map_err(|e| {
+                    SessionError::Preheat(PreheatError::InvalidParameter {
+                        field: e.field,
+                        value: e.value,
+                        reason: e.reason,
+                    })
+                })?;
+                None
+            }
+            Conditioning::Frames(_) => None,
         };
         Ok(Self {
             calibrator: Calibrator::new(&params.vision, params.calibration)?,
@@ -318,6 +378,8 @@ impl CuttingSession {
             analyzed: false,
             constant_speed: None,
             commanded_speed: 0.0,
+            trigger: ControlTrigger::default(),
+            conditioning_since: None,
         })
     }
 
@@ -385,6 +447,24 @@ impl CuttingSession {
     /// The calibration, once complete.
     pub fn calibration(&self) -> Option<&crate::vision::Calibration> {
         self.analyzer.as_ref().map(FrameAnalyzer::calibration)
+    }
+
+    /// A handle that ends conditioning from another thread while [`run`](Self::run) holds the
+    /// session (see [`ControlTrigger`]). Every handle of a session (and of its clones) is the
+    /// same button.
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use oxycut::{path::CutPath, session::{Conditioning, CuttingSession, SessionParams}};
+    /// let params = SessionParams { conditioning: Conditioning::external(), ..SessionParams::default() };
+    /// let path = CutPath::straight(Point3::origin(), Point3::new(0.05, 0.0, 0.0))?;
+    /// let session = CuttingSession::new(params, path)?;
+    /// let button = session.control_trigger();
+    /// std::thread::spawn(move || button.fire()).join().ok();
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn control_trigger(&self) -> ControlTrigger {
+        self.trigger.clone()
     }
 
     /// Ends conditioning now (the operator's trigger, paper §7): the next frame is the first
@@ -542,6 +622,8 @@ impl CuttingSession {
                 .map_err(|e| Fault::Calibration(e.into()))?;
             self.analyzer = Some(analyzer);
             self.phase = Phase::Conditioning;
+            // Only a press during conditioning counts.
+            self.trigger.take();
             if let Conditioning::Frames(0) = self.params.conditioning {
                 self.enter_control();
             }
@@ -566,8 +648,19 @@ impl CuttingSession {
         let t = frame.timestamp;
         self.analyze(frame)?;
         self.conditioning_frames += 1;
+        let since = *self.conditioning_since.get_or_insert(t);
+        if self.trigger.take() {
+            self.enter_control();
+            return Ok(());
+        }
         let ready = match (self.params.conditioning, self.preheat.as_mut()) {
             (Conditioning::Frames(n), _) => self.conditioning_frames >= n,
+            (Conditioning::External { timeout }, _) => {
+                if t - since > timeout {
+                    return Err(Fault::ConditioningTimeout { timeout });
+                }
+                false
+            }
             (Conditioning::Automatic(p), Some(monitor)) => {
                 match monitor.update(t, &self.features) {
                     PreheatStatus::Ready => true,

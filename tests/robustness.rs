@@ -120,7 +120,7 @@ proptest! {
         let conditioning = match mode {
             0 => Conditioning::Frames(3),
             1 => Conditioning::Automatic(PreheatParams { readiness: 0.5, hold: 0.1, timeout: 2.0 }),
-            _ => Conditioning::External,
+            _ => Conditioning::External { timeout: 1.5 },
         };
         let params = SessionParams {
             calibration: CalibrationParams { frames: 2, max_spread: 2.0 },

@@ -239,7 +239,7 @@ fn path_end_finishes_cleanly() {
 
 #[test]
 fn requested_stop_is_clean() {
-    let mut session = CuttingSession::new(params(Conditioning::External), path(1.0))
+    let mut session = CuttingSession::new(params(Conditioning::external()), path(1.0))
         .unwrap_or_else(|e| panic!("{e}"));
     let image = flame();
     for k in 0..3 {
@@ -554,4 +554,89 @@ fn constant_speed_replaces_the_controller_and_keeps_the_supervisor() {
             .and_then(|s| s.with_constant_speed(-1.0))
             .is_err()
     );
+}
+
+/// A camera that presses the operator's button (from another thread) when it serves frame `at`:
+/// the trigger reaches a session that `run` holds.
+struct OperatorCamera {
+    inner: ScriptedCamera,
+    served: usize,
+    at: usize,
+    button: oxycut::session::ControlTrigger,
+}
+
+impl ErrorType for OperatorCamera {
+    type Error = ErrorKind;
+}
+
+impl Camera for OperatorCamera {
+    fn next_frame(&mut self) -> Result<Option<Frame<'_>>, ErrorKind> {
+        if self.served == self.at {
+            let button = self.button.clone();
+            let _ = std::thread::spawn(move || button.fire()).join();
+        }
+        self.served += 1;
+        self.inner.next_frame()
+    }
+}
+
+fn run_external(shots: Vec<Shot>, timeout: f64, trigger_at: usize) -> Run {
+    let params = params(Conditioning::External { timeout });
+    let mut session = CuttingSession::new(params, path(1.0)).unwrap_or_else(|e| panic!("{e}"));
+    let mut camera = OperatorCamera {
+        inner: ScriptedCamera::new(shots),
+        served: 0,
+        at: trigger_at,
+        button: session.control_trigger(),
+    };
+    let mut torch = RecordingTorch::default();
+    let mut samples = Vec::new();
+    let reason = session.run(&mut camera, &mut torch, &mut samples);
+    Run {
+        reason,
+        samples,
+        torch,
+    }
+}
+
+#[test]
+fn external_conditioning_under_run_starts_control_on_the_operators_trigger() {
+    // 3 calibration frames, then conditioning; the button is pressed as frame 10 is served.
+    let r = run_external(script(20), 60.0, 10);
+    let phases: Vec<Phase> = r.samples.iter().map(|s| s.phase).collect();
+    assert_eq!(&phases[3..11], &[Phase::Conditioning; 8]);
+    assert_eq!(
+        phases[11],
+        Phase::Control,
+        "control on the frame after the press"
+    );
+    assert!(r.torch.calls.contains(&Call::Oxygen(true)));
+    assert_safe_stop(&r, Phase::Aborted); // end of stream
+}
+
+#[test]
+fn a_trigger_pressed_during_calibration_does_not_skip_the_preheat() {
+    // Pressed as frame 1 (calibration) is served: forgotten when conditioning begins.
+    let r = run_external(script(20), 0.5, 1);
+    assert!(r.samples.iter().all(|s| s.phase != Phase::Control));
+    assert!(!r.torch.calls.contains(&Call::Oxygen(true)));
+    assert!(matches!(fault(&r), Fault::ConditioningTimeout { timeout } if *timeout == 0.5));
+}
+
+#[test]
+fn external_conditioning_without_a_trigger_times_out_safely() {
+    let r = run_external(script(40), 0.5, usize::MAX);
+    assert_eq!(fault(&r), &Fault::ConditioningTimeout { timeout: 0.5 });
+    assert_safe_stop(&r, Phase::Aborted);
+    // Aborted at the first conditioning frame more than 0.5 s after the first: frame 3 + 16.
+    let last = r.samples.last().map(|s| s.t).unwrap_or_default();
+    assert!((last - 19.0 / FPS).abs() < 1e-12, "stopped at t = {last}");
+}
+
+#[test]
+fn an_invalid_conditioning_timeout_is_rejected() {
+    for timeout in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = CuttingSession::new(params(Conditioning::External { timeout }), path(1.0));
+        assert!(e.is_err(), "timeout {timeout} accepted");
+    }
 }
