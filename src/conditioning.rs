@@ -9,6 +9,7 @@ use crate::vision::PoolFeatures;
 /// When the surface counts as preheated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct PreheatParams {
     /// Combustion state `s` the pool must reach, in [0, 1] (default 0.5, below the paper's
     /// `s* = 0.6`: with the oxygen still off the pool is cooler than while cutting).

@@ -70,6 +70,7 @@ pub enum ControlError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ControlParams {
     /// `k`, the gain, m/s² per unit of state error (§7: 200 cm/s² = 2.0 m/s²). Finite and > 0.
     pub gain: f64,

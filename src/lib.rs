@@ -3,6 +3,8 @@
 #![forbid(unsafe_code)]
 
 pub mod conditioning;
+#[cfg(feature = "serde")]
+pub mod config;
 pub mod control;
 pub mod frame;
 pub mod hardware;

@@ -89,6 +89,7 @@ impl ControlTrigger {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SupervisorParams {
     /// Longest wait for a frame, s (default 0.5): [`CuttingSession::watchdog`] aborts after it.
     pub frame_timeout: f64,

@@ -31,6 +31,7 @@ pub struct Calibration {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct CalibrationParams {
     /// Frames needed, ≥ 1 (paper: "a set number of frames"; default 30, one second of video).
     pub frames: usize,

@@ -59,6 +59,7 @@ pub enum VisionError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct VisionParams {
     /// Per-channel cutoffs (§5 A; the paper gives no numbers, default 200 each).
     pub thresholds: Thresholds,
