@@ -288,7 +288,7 @@ impl RigConfig {
     /// bad.vision.sigma_x = -1.0;
     /// let e = bad.validate().unwrap_err();
     /// assert!(matches!(&e, ConfigError::InvalidParameter { field, .. } if field == "vision.sigma_x"));
-    /// assert_eq!(e.to_string(), "invalid `vision.sigma_x` = -1: must be finite and > 0");
+    /// assert_eq!(e.to_string(), "invalid `vision.sigma_x` = -1: must be > 0");
     /// ```
     ///
     /// # Errors

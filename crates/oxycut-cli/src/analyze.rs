@@ -10,6 +10,10 @@
 //! decoded and analysed in parallel (rayon), in batches of 16, and written in input order.
 //! `--bench N` times the per-frame pipeline over the decoded frames and prints
 //! `bench: <median> ns/frame (<frames> frames, <N> rounds)` to stderr.
+//!
+//! `--config FILE` (see `oxycut config`) takes the vision parameters from the file's `[vision]`
+//! and the calibration tolerance from its `calibration.max_spread`; the flags override them. The
+//! number of calibration frames is always the number of `--calibrate-from` frames.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -18,7 +22,10 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::{config, progress};
+
 use image::{Rgb, RgbImage};
+use oxycut::config::RigConfig;
 use oxycut::vision::{
     analyze_batch, segment::segment, Calibration, CalibrationParams, Calibrator, Centroid,
     ColorWeights, FrameAnalyzer, PoolFeatures, RgbView, Thresholds, VisionParams,
@@ -28,6 +35,10 @@ use oxycut::vision::{
 /// combustion state per frame, as CSV on standard output.
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Rig configuration (TOML, see `oxycut config`) giving the vision parameters and the
+    /// calibration tolerance; the flags below override it.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
     /// Per-channel cutoffs R,G,B (0-255; a channel is on when strictly greater).
     #[arg(long, value_name = "R,G,B", value_parser = parse_thresholds)]
     thresholds: Option<Thresholds>,
@@ -41,9 +52,10 @@ pub struct Args {
     /// --baseline, if also given, override the calibrated values.
     #[arg(long, value_name = "FRAME", num_args = 1..)]
     calibrate_from: Vec<PathBuf>,
-    /// Largest spread of the flame centroid over the calibration frames, px.
-    #[arg(long, value_name = "PX", default_value_t = CalibrationParams::default().max_spread, allow_hyphen_values = true)]
-    max_spread: f64,
+    /// Largest spread of the flame centroid over the calibration frames, px [default: 3, or the
+    /// file's].
+    #[arg(long, value_name = "PX", allow_hyphen_values = true)]
+    max_spread: Option<f64>,
     /// Gaussian sigma in pixels, both axes (paper: 30).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     sigma: Option<f64>,
@@ -108,8 +120,9 @@ fn parse_weights(s: &str) -> Result<ColorWeights, String> {
 }
 
 impl Args {
-    fn vision_params(&self) -> VisionParams {
-        let d = VisionParams::default();
+    /// The file's (or the default) vision parameters with the flags applied.
+    fn vision_params(&self, base: &RigConfig) -> VisionParams {
+        let d = base.vision;
         VisionParams {
             thresholds: self.thresholds.unwrap_or(d.thresholds),
             sigma_x: self.sigma.unwrap_or(d.sigma_x),
@@ -134,13 +147,17 @@ fn load(path: &Path) -> Result<RgbImage, String> {
 }
 
 /// The calibration to use and whether a baseline was given or calibrated.
-fn calibration(args: &Args, params: &VisionParams) -> Result<(Calibration, bool), String> {
+fn calibration(
+    args: &Args,
+    params: &VisionParams,
+    base: &RigConfig,
+) -> Result<(Calibration, bool), String> {
     let calibrated = if args.calibrate_from.is_empty() {
         None
     } else {
         let cal_params = CalibrationParams {
             frames: args.calibrate_from.len(),
-            max_spread: args.max_spread,
+            max_spread: args.max_spread.unwrap_or(base.calibration.max_spread),
         };
         let mut calibrator = Calibrator::new(params, cal_params).map_err(|e| e.to_string())?;
         for path in &args.calibrate_from {
@@ -254,10 +271,14 @@ fn bench(analyzer: &mut FrameAnalyzer, frames: &[RgbImage], rounds: usize) {
     );
 }
 
-fn run(args: &Args) -> Result<bool, String> {
-    let params = args.vision_params();
+fn run(args: &Args, mode: progress::Mode) -> Result<bool, String> {
+    let base = match &args.config {
+        Some(file) => config::load(file)?,
+        None => RigConfig::default(),
+    };
+    let params = args.vision_params(&base);
     params.validate().map_err(|e| e.to_string())?;
-    let (cal, with_baseline) = calibration(args, &params)?;
+    let (cal, with_baseline) = calibration(args, &params, &base)?;
     let mut analyzer = FrameAnalyzer::new(params, cal).map_err(|e| e.to_string())?;
     if let Some(dir) = &args.overlay {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -272,6 +293,7 @@ fn run(args: &Args) -> Result<bool, String> {
     )
     .map_err(io)?;
 
+    let mut progress = progress::Frames::new("analyze", args.frames.len(), mode);
     let mut all_ok = true;
     let mut kept = Vec::new(); // decoded frames, kept only for --bench
                                // Bounded batches: decoded in parallel, analysed in parallel, written in input order.
@@ -284,7 +306,7 @@ fn run(args: &Args) -> Result<bool, String> {
             let frame = match frame {
                 Ok(frame) => frame,
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    progress.eprintln(&format!("error: {e}"));
                     all_ok = false;
                     continue;
                 }
@@ -299,7 +321,7 @@ fn run(args: &Args) -> Result<bool, String> {
                 name.push(".png");
                 let target = dir.join(name);
                 if let Err(e) = overlay(&params, cal.centroid, &frame, f).save(&target) {
-                    eprintln!("error: {}: {e}", target.display());
+                    progress.eprintln(&format!("error: {}: {e}", target.display()));
                     all_ok = false;
                 }
             }
@@ -307,7 +329,9 @@ fn run(args: &Args) -> Result<bool, String> {
                 kept.push(frame);
             }
         }
+        progress.inc(paths.len());
     }
+    progress.finish();
     out.flush().map_err(io)?;
     if let Some(rounds) = args.bench {
         bench(&mut analyzer, &kept, rounds);
@@ -317,8 +341,8 @@ fn run(args: &Args) -> Result<bool, String> {
 
 /// Runs `oxycut analyze`: exit 0 when every frame was analysed, 1 when some could not be read
 /// or written, 2 for unusable arguments.
-pub fn main(args: &Args) -> ExitCode {
-    match run(args) {
+pub fn main(args: &Args, progress: progress::Mode) -> ExitCode {
+    match run(args, progress) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(e) => {

@@ -27,10 +27,12 @@ use std::time::Instant;
 use oxycut::session::Phase;
 use oxycut::telemetry::{CsvTelemetry, Sample, TelemetrySink};
 use oxycut_sim::experiment::{
-    run_cut, ExperimentParams, Mode, RunResult, SUMMARY_HEADER, THICKNESSES_IN,
+    run_cut_with_progress, ExperimentParams, Mode, RunResult, SUMMARY_HEADER, THICKNESSES_IN,
 };
 use plotters::prelude::*;
 use rayon::prelude::*;
+
+use crate::progress;
 
 /// The figures' font (DejaVu Sans, Bitstream Vera license: `assets/LICENSE-DejaVu.txt`).
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -53,7 +55,7 @@ pub struct Args {
 ///
 /// # Errors
 /// When a run fails or an output cannot be written.
-pub fn main(args: &Args) -> Result<(), Box<dyn Error>> {
+pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| "the bundled font assets/DejaVuSans.ttf is invalid")?;
     std::fs::create_dir_all(&args.out)?;
@@ -68,20 +70,28 @@ pub fn main(args: &Args) -> Result<(), Box<dyn Error>> {
         .iter()
         .flat_map(|&d| Mode::ALL.iter().map(move |&m| (d, m)))
         .collect();
+    let runs = progress::Runs::new(progress);
+    let bars: Vec<_> = jobs
+        .iter()
+        .map(|&(d, mode)| runs.bar(format!("{} {d:5.3} in", mode.name())))
+        .collect();
     let results: Vec<Result<RunResult, String>> = jobs
         .par_iter()
-        .map(|&(d, mode)| {
+        .zip(&bars)
+        .map(|(&(d, mode), bar)| {
             let t0 = Instant::now();
-            let r = run_cut(d, mode, &params).map_err(|e| e.to_string());
+            let r = run_cut_with_progress(d, mode, &params, &mut |f| progress::Runs::set(bar, f))
+                .map_err(|e| e.to_string());
+            bar.finish_and_clear();
             if let Ok(r) = &r {
-                eprintln!(
+                runs.line(&format!(
                     "run {:<10} {:5.3} in: success {:.2}, {:.1} s simulated, {:.1} s wall",
                     mode.name(),
                     d,
                     r.summary.success_ratio,
                     r.samples.last().map_or(0.0, |s| s.t),
                     t0.elapsed().as_secs_f64()
-                );
+                ));
             }
             r
         })

@@ -11,7 +11,9 @@ use clap::{Parser, Subcommand};
 
 mod analyze;
 mod cli;
+mod config;
 mod experiment;
+mod progress;
 mod replay;
 mod synth;
 
@@ -19,6 +21,9 @@ mod synth;
 #[derive(Parser, Debug)]
 #[command(name = "oxycut", version, propagate_version = true)]
 struct Cli {
+    /// No progress bars or progress lines on stderr (errors and results still appear).
+    #[arg(long, short = 'q', global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -33,6 +38,8 @@ enum Command {
     Experiment(experiment::Args),
     /// Synthetic layered pool frames (and a flame-only frame) as PNGs.
     Synth(synth::Args),
+    /// The default rig configuration as commented TOML, for `--config FILE`.
+    Config(config::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,10 +47,11 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(code) => return code,
     };
+    let progress = progress::Mode::detect(cli.quiet);
     match &cli.command {
-        Command::Analyze(args) => analyze::main(args),
-        Command::Replay(args) => replay::main(args),
-        Command::Experiment(args) => match experiment::main(args) {
+        Command::Analyze(args) => analyze::main(args, progress),
+        Command::Replay(args) => replay::main(args, progress),
+        Command::Experiment(args) => match experiment::main(args, progress) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 // What `fn main() -> Result<(), Box<dyn Error>>` printed before.
@@ -52,5 +60,6 @@ fn main() -> ExitCode {
             }
         },
         Command::Synth(args) => synth::main(args),
+        Command::Config(args) => config::main(args),
     }
 }

@@ -5,7 +5,13 @@
 //! ```text
 //! oxycut replay --frames DIR --fps F --calibration-frames N \
 //!     (--preheat-frames M | --auto-preheat) [--path-length L] [--thresholds R,G,B] --telemetry OUT.csv
+//! oxycut replay --config rig.toml --frames DIR --fps F --telemetry OUT.csv [flags overriding the file]
 //! ```
+//!
+//! With `--config FILE` (see `oxycut config`) the file gives the whole session — vision,
+//! calibration, conditioning, control, supervisor, path — and `--calibration-frames` and the
+//! preheat flags become optional; any flag given overrides its part of the file. Without it the
+//! session is the library default with the flags' values (path: straight, 1 m along x).
 //!
 //! Frames are read from DIR sorted by file name, at F frames per second (or with timestamps from
 //! `--timestamps CSV`, header `frame,t`). The first N calibrate; with `--preheat-frames M` the
@@ -22,16 +28,28 @@ use std::process::ExitCode;
 use clap::ArgGroup;
 use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
+use oxycut::config::RigConfig;
+use oxycut::hardware::{Camera, ErrorType, Frame};
 use oxycut::path::CutPath;
 use oxycut::replay::{DryRunTorch, ImageSequence};
 use oxycut::session::{Conditioning, CuttingSession, Fault, SessionParams, StopReason};
 use oxycut::telemetry::CsvTelemetry;
-use oxycut::vision::{CalibrationParams, Thresholds, VisionParams};
+use oxycut::vision::Thresholds;
+
+use crate::{config, progress};
 
 /// Replays recorded frames through the cutting session with a dry-run torch.
 #[derive(clap::Args, Debug)]
-#[command(group(ArgGroup::new("preheat").required(true).args(["preheat_frames", "auto_preheat"])))]
+#[command(group(
+    ArgGroup::new("preheat")
+        .required(true)
+        .multiple(true)
+        .args(["preheat_frames", "auto_preheat", "config"])
+))]
 pub struct Args {
+    /// Rig configuration (TOML, see `oxycut config`); the flags below override it.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
     /// Directory of frames, replayed in file-name order.
     #[arg(long, value_name = "DIR")]
     frames: PathBuf,
@@ -46,32 +64,28 @@ pub struct Args {
     /// Sidecar CSV `frame,t` with each frame's timestamp in seconds (instead of --fps).
     #[arg(long, value_name = "CSV")]
     timestamps: Option<PathBuf>,
-    /// Number of flame-only frames at the start used for calibration (paper §4).
-    #[arg(long, value_name = "N")]
-    calibration_frames: usize,
-    /// Largest spread of the flame centroid during calibration, px.
-    #[arg(long, value_name = "PX", default_value_t = CalibrationParams::default().max_spread, allow_hyphen_values = true)]
-    calibration_tolerance: f64,
+    /// Number of flame-only frames at the start used for calibration (paper §4; required
+    /// without --config).
+    #[arg(long, value_name = "N", required_unless_present = "config")]
+    calibration_frames: Option<usize>,
+    /// Largest spread of the flame centroid during calibration, px [default: 3, or the file's].
+    #[arg(long, value_name = "PX", allow_hyphen_values = true)]
+    calibration_tolerance: Option<f64>,
     /// Conditioning lasts this many frames; control starts on frame N+M.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", conflicts_with = "auto_preheat")]
     preheat_frames: Option<usize>,
     /// Conditioning ends when the preheat monitor declares the surface ready.
     #[arg(long)]
     auto_preheat: bool,
-    /// State the pool must hold for --auto-preheat.
-    #[arg(long, value_name = "S", default_value_t = PreheatParams::default().readiness, allow_hyphen_values = true)]
-    readiness: f64,
-    /// Length of the (straight) cutting path, m.
-    #[arg(
-        long,
-        value_name = "L",
-        default_value_t = 1.0,
-        allow_hyphen_values = true
-    )]
-    path_length: f64,
-    /// Per-channel cutoffs R,G,B.
-    #[arg(long, value_name = "R,G,B", default_value = "200,200,200", value_parser = parse_thresholds)]
-    thresholds: Thresholds,
+    /// State the pool must hold for automatic preheat [default: 0.5, or the file's].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    readiness: Option<f64>,
+    /// Length of a straight cutting path along x, m [default: 1, or the file's path].
+    #[arg(long, value_name = "L", allow_hyphen_values = true)]
+    path_length: Option<f64>,
+    /// Per-channel cutoffs R,G,B [default: 200,200,200, or the file's].
+    #[arg(long, value_name = "R,G,B", value_parser = parse_thresholds)]
+    thresholds: Option<Thresholds>,
     /// Telemetry CSV to write.
     #[arg(long, value_name = "OUT.csv")]
     telemetry: PathBuf,
@@ -92,46 +106,85 @@ fn parse_thresholds(s: &str) -> Result<Thresholds, String> {
     }
 }
 
-fn run(args: &Args) -> Result<ExitCode, String> {
+/// The session and path: the file's (or the defaults) with the flags applied.
+fn setup(args: &Args, base: &RigConfig) -> Result<(SessionParams, CutPath), String> {
+    let mut params = base.session_params();
+    if let Some(thresholds) = args.thresholds {
+        params.vision.thresholds = thresholds;
+    }
+    if let Some(frames) = args.calibration_frames {
+        params.calibration.frames = frames;
+    }
+    if let Some(tolerance) = args.calibration_tolerance {
+        params.calibration.max_spread = tolerance;
+    }
+    let with_readiness = |p: PreheatParams| PreheatParams {
+        readiness: args.readiness.unwrap_or(p.readiness),
+        ..p
+    };
+    params.conditioning = match (args.preheat_frames, args.auto_preheat, params.conditioning) {
+        (Some(m), _, _) => Conditioning::Frames(m),
+        (None, true, _) => Conditioning::Automatic(with_readiness(base.conditioning.preheat())),
+        (None, false, Conditioning::Automatic(p)) => Conditioning::Automatic(with_readiness(p)),
+        (None, false, other) => other,
+    };
+    let path = match args.path_length {
+        Some(length) => {
+            if !(length.is_finite() && length > 0.0) {
+                return Err(format!("--path-length {length} is not a length > 0 m"));
+            }
+            CutPath::straight(Point3::origin(), Point3::new(length, 0.0, 0.0))
+        }
+        None => base.path(),
+    }
+    .map_err(|e| e.to_string())?;
+    Ok((params, path))
+}
+
+/// Counts the frames the session reads, for the progress bar.
+struct Counted<'a, C> {
+    camera: &'a mut C,
+    progress: progress::Frames,
+}
+
+impl<C: ErrorType> ErrorType for Counted<'_, C> {
+    type Error = C::Error;
+}
+
+impl<C: Camera> Camera for Counted<'_, C> {
+    fn next_frame(&mut self) -> Result<Option<Frame<'_>>, Self::Error> {
+        let frame = self.camera.next_frame();
+        if let Ok(Some(_)) = &frame {
+            self.progress.inc(1);
+        }
+        frame
+    }
+}
+
+fn run(args: &Args, mode: progress::Mode) -> Result<ExitCode, String> {
+    let base = match &args.config {
+        Some(file) => config::load(file)?,
+        None => RigConfig::default(),
+    };
     let camera = match (&args.timestamps, args.fps) {
         (Some(csv), _) => ImageSequence::from_dir_with_timestamps(&args.frames, csv),
         (None, Some(fps)) => ImageSequence::from_dir(&args.frames, fps),
         (None, None) => return Err("give --fps F or --timestamps CSV".into()),
     };
     let mut camera = camera.map_err(|e| e.to_string())?;
-    let conditioning = match args.preheat_frames {
-        Some(m) => Conditioning::Frames(m),
-        None => Conditioning::Automatic(PreheatParams {
-            readiness: args.readiness,
-            ..PreheatParams::default()
-        }),
-    };
-    let params = SessionParams {
-        vision: VisionParams {
-            thresholds: args.thresholds,
-            ..VisionParams::default()
-        },
-        calibration: CalibrationParams {
-            frames: args.calibration_frames,
-            max_spread: args.calibration_tolerance,
-        },
-        conditioning,
-        ..SessionParams::default()
-    };
-    if !(args.path_length.is_finite() && args.path_length > 0.0) {
-        return Err(format!(
-            "--path-length {} is not a length > 0 m",
-            args.path_length
-        ));
-    }
-    let path = CutPath::straight(Point3::origin(), Point3::new(args.path_length, 0.0, 0.0))
-        .map_err(|e| e.to_string())?;
+    let (params, path) = setup(args, &base)?;
     let mut session = CuttingSession::new(params, path).map_err(|e| e.to_string())?;
     let mut telemetry = CsvTelemetry::create(&args.telemetry)
         .map_err(|e| format!("{}: {e}", args.telemetry.display()))?;
     let mut torch = DryRunTorch::new(camera.clock());
 
-    let reason = session.run(&mut camera, &mut torch, &mut telemetry);
+    let mut counted = Counted {
+        progress: progress::Frames::new("replay", camera.len(), mode),
+        camera: &mut camera,
+    };
+    let reason = session.run(&mut counted, &mut torch, &mut telemetry);
+    counted.progress.finish();
+    drop(counted);
     drop(telemetry); // flushed by the session; closes the file
     let how = match &reason {
         StopReason::PathComplete => "path complete".to_string(),
@@ -173,8 +226,8 @@ fn run(args: &Args) -> Result<ExitCode, String> {
 }
 
 /// Runs `oxycut replay` (exit codes in the module docs).
-pub fn main(args: &Args) -> ExitCode {
-    run(args).unwrap_or_else(|e| {
+pub fn main(args: &Args, progress: progress::Mode) -> ExitCode {
+    run(args, progress).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         ExitCode::from(2)
     })

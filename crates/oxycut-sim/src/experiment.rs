@@ -18,7 +18,7 @@ use crate::{
 use oxycut::{
     path::CutPath,
     session::{Conditioning, CuttingSession, Phase, SessionParams, StopReason},
-    telemetry::Sample,
+    telemetry::{Sample, TelemetryError, TelemetrySink},
 };
 
 /// The paper's plate thicknesses, in (§7).
@@ -254,4 +254,123 @@ pub fn run_cut(
         grid: (nx, ny),
         path_columns,
     })
+}
+
+/// [`run_cut`], calling `on_progress` after every session tick with the fraction of the path
+/// cut so far, in [0, 1] (0 during calibration and conditioning), for a progress bar. The
+/// callback only watches: the run and its results are those of [`run_cut`].
+///
+/// # Errors
+/// As [`run_cut`].
+pub fn run_cut_with_progress(
+    thickness_in: f64,
+    mode: Mode,
+    params: &ExperimentParams,
+    on_progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, SimError> {
+    let rig_params = SimRigParams {
+        plate: PlateParams {
+            thickness: crate::positive("thickness_in", thickness_in)? * 0.0254,
+            length: params.path_length + 2.0 * params.margin,
+            width: params.width,
+            ..params.rig.plate
+        },
+        path_start: params.margin,
+        path_length: params.path_length,
+        approach_frames: params.session.calibration.frames as u64,
+        ..params.rig
+    };
+    let mut rig = SimRig::new(rig_params)?;
+    let mut torch = rig.torch();
+    let path = CutPath::straight(Point3::origin(), Point3::new(params.path_length, 0.0, 0.0))
+        .map_err(|e| SimError::Session(e.to_string()))?;
+    let mut session =
+        CuttingSession::new(params.session, path).map_err(|e| SimError::Session(e.to_string()))?;
+    if let Some(v) = mode.constant_speed() {
+        session = session
+            .with_constant_speed(v)
+            .map_err(|e| SimError::Session(e.to_string()))?;
+    }
+    let mut samples: Vec<Sample> = Vec::new();
+    let reason = session.run(
+        &mut rig,
+        &mut torch,
+        &mut ProgressSink {
+            samples: &mut samples,
+            path_length: params.path_length,
+            on_progress,
+        },
+    );
+    let control: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.phase == Phase::Control)
+        .collect();
+    let preheat_detected = samples
+        .iter()
+        .rev()
+        .find(|s| s.phase == Phase::Conditioning)
+        .filter(|_| !control.is_empty())
+        .map(|s| s.t);
+    let end = samples.last().map_or(0.0, |s| s.t);
+    let cut_time = preheat_detected.map_or(0.0, |t0| end - t0);
+    let mean_speed = if cut_time > 0.0 {
+        session.position() / cut_time
+    } else {
+        0.0
+    };
+    let outcome = rig.finish()?;
+    let (nx, ny, _) = rig.plate().dims();
+    let h = rig.plate().params().cell;
+    let path_columns = (
+        (params.margin / h) as usize,
+        ((params.margin + params.path_length) / h) as usize,
+    );
+    let stop = match &reason {
+        StopReason::PathComplete => "path complete".to_string(),
+        StopReason::Requested => "requested".to_string(),
+        StopReason::Fault(f) => format!("aborted: {f}"),
+    };
+    Ok(RunResult {
+        summary: RunSummary {
+            thickness_in,
+            mode,
+            success_ratio: outcome.success_ratio(),
+            mean_speed,
+            cut_time,
+            preheat_detected,
+            ignition_reached: rig.ignition_time(),
+            kerf_width: outcome.mean_width(),
+            sealed_ratio: outcome.sealed_ratio(),
+            stop,
+        },
+        samples,
+        through: rig.through_map(),
+        outcome,
+        grid: (nx, ny),
+        path_columns,
+    })
+}
+
+/// Records the samples and reports the position along the path.
+struct ProgressSink<'a, 'f> {
+    samples: &'a mut Vec<Sample>,
+    path_length: f64,
+    on_progress: &'f mut dyn FnMut(f64),
+}
+
+impl TelemetrySink for ProgressSink<'_, '_> {
+    fn record(&mut self, sample: &Sample) -> Result<(), TelemetryError> {
+        self.samples.record(sample)?;
+        let fraction = sample.position / self.path_length;
+        (self.on_progress)(if fraction.is_finite() {
+            fraction.clamp(0.0, 1.0)
+        } else {
+            0.0
+        });
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<(), TelemetryError> {
+        self.samples.flush()
+    }
 }
