@@ -340,10 +340,7 @@ mod tests {
         let e = parse("rig.toml", "[vision]\nsigma_x = -1.0\n")
             .err()
             .unwrap_or_default();
-        assert_eq!(
-            e,
-            "rig.toml: invalid `vision.sigma_x` = -1: must be finite and > 0"
-        );
+        assert_eq!(e, "rig.toml: invalid `vision.sigma_x` = -1: must be > 0");
         let e = parse("rig.toml", "[visio]\n").err().unwrap_or_default();
         assert!(e.contains("line 1, `visio`: unknown field"), "{e}");
         let e = parse("rig.toml", "[vision\n").err().unwrap_or_default();
