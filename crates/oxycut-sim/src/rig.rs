@@ -25,7 +25,7 @@ use crate::{
     SimError,
 };
 use oxycut::{
-    hardware::{Camera, ErrorType, Frame, Torch},
+    hardware::{Camera, ErrorKind, ErrorType, Frame, Torch},
     path::MotionCommand,
     vision::RgbView,
 };
@@ -339,17 +339,28 @@ impl SimRig {
     }
 }
 
+/// A simulator error seen through the rig's camera is a device failure of kind
+/// [`ErrorKind::Other`]: the session aborts with `Fault::Camera`.
+impl oxycut::hardware::Error for SimError {
+    fn kind(&self) -> ErrorKind {
+        ErrorKind::Other
+    }
+}
+
 impl ErrorType for SimRig {
-    type Error = core::convert::Infallible;
+    type Error = SimError;
 }
 
 impl Camera for SimRig {
+    /// The next frame after one frame interval of physics; `Ok(None)` (end of stream) once
+    /// `max_time` is reached. A physics error (an invalid step) is returned as the error, not as
+    /// an end of stream: the session reports it as `Fault::Camera`.
     fn next_frame(&mut self) -> Result<Option<Frame<'_>>, Self::Error> {
         if self.t >= self.params.max_time {
             return Ok(None);
         }
-        if self.frame > 0 && self.advance(1.0 / self.params.fps).is_err() {
-            return Ok(None);
+        if self.frame > 0 {
+            self.advance(1.0 / self.params.fps)?;
         }
         let on_plate = self.frame >= self.params.approach_frames;
         let torch = if on_plate {
@@ -368,14 +379,95 @@ impl Camera for SimRig {
     }
 }
 
+/// Never fails (the error type is the camera's, shared through [`ErrorType`]).
 impl Torch for SimRig {
     fn apply(&mut self, command: &MotionCommand) -> Result<(), Self::Error> {
-        self.torch().apply(command)
+        self.torch().apply(command).map_err(|e| match e {})
     }
     fn set_oxygen(&mut self, engaged: bool) -> Result<(), Self::Error> {
-        self.torch().set_oxygen(engaged)
+        self.torch().set_oxygen(engaged).map_err(|e| match e {})
     }
     fn stop(&mut self) -> Result<(), Self::Error> {
-        self.torch().stop()
+        self.torch().stop().map_err(|e| match e {})
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use oxycut::hardware::Error as _;
+
+    /// A small rig on a short plate.
+    fn small(fps: f64) -> Result<SimRig, SimError> {
+        SimRig::new(SimRigParams {
+            plate: PlateParams {
+                length: 0.03,
+                ..PlateParams::default()
+            },
+            camera: CameraParams {
+                width: 64,
+                height: 48,
+                ..CameraParams::default()
+            },
+            path_start: 0.01,
+            path_length: 0.01,
+            approach_frames: 0,
+            fps,
+            ..SimRigParams::default()
+        })
+    }
+
+    #[test]
+    fn frames_advance_the_clock_by_one_interval() -> Result<(), SimError> {
+        let mut rig = small(30.0)?;
+        for k in 0..3 {
+            let frame = rig.next_frame()?.map(|f| f.timestamp);
+            let t = frame.unwrap_or(f64::NAN);
+            assert!((t - f64::from(k) / 30.0).abs() < 1e-12, "frame {k} at {t}");
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn a_physics_error_is_a_camera_error_not_the_end_of_the_stream() -> Result<(), SimError> {
+        // A positive but subnormal frame rate passes `new`; its frame interval is infinite,
+        // which the physics rejects at the second frame.
+        let mut rig = small(1e-310)?;
+        assert!(rig.next_frame()?.is_some());
+        match rig.next_frame() {
+            Err(e) => assert_eq!(e.kind(), ErrorKind::Other),
+            Ok(frame) => panic!("a physics error became {:?}", frame.map(|f| f.timestamp)),
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn a_physics_error_aborts_the_session_with_a_camera_fault() -> Result<(), SimError> {
+        use nalgebra::Point3;
+        use oxycut::{
+            path::CutPath,
+            session::{CuttingSession, Fault, SessionParams, StopReason},
+            telemetry::Sample,
+        };
+        let mut rig = small(1e-310)?;
+        let mut torch = rig.torch();
+        let path = CutPath::straight(Point3::origin(), Point3::new(0.01, 0.0, 0.0))
+            .map_err(|e| SimError::Session(e.to_string()))?;
+        let mut session = CuttingSession::new(SessionParams::default(), path)
+            .map_err(|e| SimError::Session(e.to_string()))?;
+        let mut samples: Vec<Sample> = Vec::new();
+        let reason = session.run(&mut rig, &mut torch, &mut samples);
+        assert!(
+            matches!(
+                reason,
+                StopReason::Fault(Fault::Camera {
+                    kind: ErrorKind::Other,
+                    ..
+                })
+            ),
+            "{reason:?}"
+        );
+        assert_eq!(samples.last().map(|s| s.velocity), Some(0.0));
+        Ok(())
     }
 }
