@@ -27,7 +27,7 @@ use crate::{
     hardware::{Camera, Error as _, ErrorKind, Frame, Torch},
     path::{CutPath, MotionCommand},
     telemetry::{Sample, TelemetrySink},
-    validate::{positive, unit_interval, InvalidParameter},
+    validate::{non_negative, positive, unit_interval, InvalidParameter},
     vision::{
         CalibrationError, CalibrationParams, Calibrator, FrameAnalyzer, PoolFeatures, VisionError,
         VisionParams,
@@ -91,13 +91,20 @@ impl ControlTrigger {
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct SupervisorParams {
     /// Longest wait for a frame, s (default 0.5): [`CuttingSession::watchdog`] aborts after it.
+    /// Finite and > 0.
     pub frame_timeout: f64,
-    /// Largest interval between consecutive frames, s (default 0.25).
+    /// Longest wait for the **first** frame, s, counted from the first
+    /// [`CuttingSession::watchdog`] call (default 5: cameras take a few seconds to start
+    /// streaming). The watchdog aborts with [`Fault::FirstFrameTimeout`] after it: a camera that
+    /// never delivers is a fault too. Finite and > 0.
+    pub first_frame_timeout: f64,
+    /// Largest interval between consecutive frames, s (default 0.25). Finite and > 0.
     pub max_dt: f64,
-    /// How long the pool may be lost during control before aborting, s (default 1).
+    /// How long the pool may be lost during control before aborting, s (default 1). Finite and
+    /// > 0.
     pub pool_lost_grace: f64,
     /// During control a state below this counts as a lost pool (default 0.2, far below the
-    /// paper's operating range around `s* = 0.6`).
+    /// paper's operating range around `s* = 0.6`). In [0, 1].
     pub min_state: f64,
 }
 
@@ -113,6 +120,7 @@ impl SupervisorParams {
             reason: e.reason,
         };
         positive("frame_timeout", self.frame_timeout).map_err(supervisor)?;
+        positive("first_frame_timeout", self.first_frame_timeout).map_err(supervisor)?;
         positive("max_dt", self.max_dt).map_err(supervisor)?;
         positive("pool_lost_grace", self.pool_lost_grace).map_err(supervisor)?;
         unit_interval("min_state", self.min_state).map_err(supervisor)?;
@@ -124,6 +132,7 @@ impl Default for SupervisorParams {
     fn default() -> Self {
         Self {
             frame_timeout: 0.5,
+            first_frame_timeout: 5.0,
             max_dt: 0.25,
             pool_lost_grace: 1.0,
             min_state: 0.2,
@@ -131,7 +140,14 @@ impl Default for SupervisorParams {
     }
 }
 
-/// Everything a session needs besides the path. `Default` is the paper's values.
+/// Everything a session needs besides the path.
+///
+/// `Default` is the paper's vision, calibration and controller values (§7), the supervisor's
+/// default limits ([`SupervisorParams::default`]) and **automatic** conditioning
+/// ([`Conditioning::Automatic`] with [`PreheatParams::default`]). The paper ended conditioning
+/// by hand (§7, "by manual inspection"); the default is automatic so that a session run
+/// unattended (the simulator, a replay) starts cutting on its own once the surface is ready, and
+/// still aborts if it never is. For the paper's manual trigger use [`Conditioning::external`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SessionParams {
@@ -159,6 +175,85 @@ impl Default for SessionParams {
     }
 }
 
+/// The open-loop test mode (paper §7's constant-speed comparison cuts): during control the torch
+/// moves at a fixed `speed` instead of the controller's output, within **this mode's own
+/// limits**, not the controller's `v_max` and `a_max` (the paper's "fast" cut, 3.2 cm/s, is above
+/// its controller's `v_max` of 2 cm/s). Set with [`CuttingSession::with_open_loop`] or
+/// [`CuttingSession::with_constant_speed`].
+///
+/// The commanded speed is 0 before control; at control start it either **steps** to `speed`
+/// (`ramp: None`, the paper's cuts and [`OpenLoop::step`]) or **ramps** up to it at `ramp` m/s²;
+/// it stays in [0, `speed`] ⊂ [0, `max_speed`], and drops to 0 (a step) when the session stops.
+/// Telemetry records what was commanded: no acceleration (`None`) for a step; for a ramp, the
+/// ramp's acceleration on every tick whose speed it raised (also the tick that reaches `speed`,
+/// as the controller reports its law's value when the speed clamps) and 0 once at speed.
+///
+/// ```
+/// use oxycut::session::OpenLoop;
+/// let fast = OpenLoop::step(0.032); // the paper's "fast" cut, 3.2 cm/s
+/// assert_eq!(fast.max_speed, 0.05);
+/// assert!(fast.validate().is_ok());
+/// let gentle = OpenLoop { ramp: Some(0.01), ..fast };
+/// assert!(gentle.validate().is_ok());
+/// assert!(OpenLoop::step(0.06).validate().is_err()); // above 5 cm/s
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct OpenLoop {
+    /// The control-phase speed, m/s. Finite, in [0, `max_speed`].
+    pub speed: f64,
+    /// This mode's speed limit, m/s: a check against a mistyped `speed` (a unit slip turns
+    /// 3.2 cm/s into 3.2 m/s). Finite and > 0; [`OpenLoop::DEFAULT_MAX_SPEED`] (5 cm/s, above
+    /// the paper's fastest cut) in [`OpenLoop::step`].
+    pub max_speed: f64,
+    /// The acceleration from 0 to `speed` at control start, m/s² (finite and > 0), or `None`
+    /// for a step (the paper's cuts).
+    pub ramp: Option<f64>,
+}
+
+impl OpenLoop {
+    /// The default [`max_speed`](Self::max_speed), m/s: 5 cm/s, comfortably above the paper's
+    /// fastest constant cut (3.2 cm/s).
+    pub const DEFAULT_MAX_SPEED: f64 = 0.05;
+
+    /// A step to `speed` (m/s) at control start, limited to
+    /// [`DEFAULT_MAX_SPEED`](Self::DEFAULT_MAX_SPEED) (not validated here: see
+    /// [`validate`](Self::validate)).
+    pub fn step(speed: f64) -> Self {
+        Self {
+            speed,
+            max_speed: Self::DEFAULT_MAX_SPEED,
+            ramp: None,
+        }
+    }
+
+    /// Checks the ranges documented on each field.
+    ///
+    /// # Errors
+    /// [`SessionError::OpenLoop`] naming the field: `open_loop.max_speed`, `open_loop.speed`
+    /// (also when above `max_speed`) or `open_loop.ramp`.
+    pub fn validate(&self) -> Result<(), SessionError> {
+        let open_loop = |e: InvalidParameter| SessionError::OpenLoop {
+            field: e.field,
+            value: e.value,
+            reason: e.reason,
+        };
+        positive("open_loop.max_speed", self.max_speed).map_err(open_loop)?;
+        non_negative("open_loop.speed", self.speed).map_err(open_loop)?;
+        if self.speed > self.max_speed {
+            return Err(SessionError::OpenLoop {
+                field: "open_loop.speed",
+                value: self.speed,
+                reason: "must be <= open_loop.max_speed",
+            });
+        }
+        if let Some(ramp) = self.ramp {
+            positive("open_loop.ramp", ramp).map_err(open_loop)?;
+        }
+        Ok(())
+    }
+}
+
 /// Invalid session parameters.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -175,11 +270,15 @@ pub enum SessionError {
     /// Preheat parameters.
     #[error(transparent)]
     Preheat(#[from] PreheatError),
-    /// A constant control speed that is negative or not finite.
-    #[error("invalid constant speed {speed} m/s: must be finite and >= 0")]
-    ConstantSpeed {
-        /// The rejected speed, m/s.
-        speed: f64,
+    /// Open-loop test mode parameters ([`OpenLoop`]).
+    #[error("invalid open-loop parameter `{field}` = {value}: {reason}")]
+    OpenLoop {
+        /// `open_loop.speed`, `open_loop.max_speed` or `open_loop.ramp`.
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The rule it breaks.
+        reason: &'static str,
     },
     /// Supervisor parameters.
     #[error("invalid supervisor parameter `{field}` = {value}: {reason}")]
@@ -204,6 +303,15 @@ pub enum Fault {
         kind: ErrorKind,
         /// Its description.
         message: String,
+    },
+    /// No frame at all within [`SupervisorParams::first_frame_timeout`] of the first
+    /// [`CuttingSession::watchdog`] call: the camera never delivered.
+    #[error("no first frame {waited:.3} s after the watchdog started (timeout {timeout} s)")]
+    FirstFrameTimeout {
+        /// Time since the first watchdog call, s.
+        waited: f64,
+        /// The timeout, s.
+        timeout: f64,
     },
     /// The camera stream ended before the path did.
     #[error("camera stream ended")]
@@ -248,9 +356,20 @@ pub enum Fault {
         /// Its description.
         message: String,
     },
-    /// Telemetry could not be recorded.
+    /// Telemetry could not be recorded or flushed while the session was running: it aborted.
     #[error("telemetry: {0}")]
     Telemetry(String),
+    /// Telemetry could not be recorded or flushed **after** the session had stopped, for the
+    /// reason `after` (e.g. the path completed, and then the final flush failed). The torch had
+    /// already been stopped; only the record of the cut is incomplete. See
+    /// [`CuttingSession::run`].
+    #[error("telemetry lost after the session stopped ({after:?}): {message}")]
+    TelemetryLost {
+        /// Why the session had stopped.
+        after: Box<StopReason>,
+        /// The telemetry error.
+        message: String,
+    },
     /// Calibration failed.
     #[error("calibration failed: {0}")]
     Calibration(CalibrationError),
@@ -289,7 +408,9 @@ pub enum StopReason {
     PathComplete,
     /// [`CuttingSession::request_stop`] was called.
     Requested,
-    /// The supervisor aborted.
+    /// The supervisor aborted ([`Phase::Aborted`]), or telemetry was lost after the session
+    /// had stopped ([`Fault::TelemetryLost`], which keeps the original reason; the phase is
+    /// unchanged).
     Fault(Fault),
 }
 
@@ -327,15 +448,18 @@ pub struct CuttingSession {
     acceleration: Option<f64>,
     /// Whether `features` holds a frame's analysis (false during calibration).
     analyzed: bool,
-    /// A fixed control-phase speed replacing the controller's output (m/s), for open-loop
-    /// comparison runs (paper §7 "slow" and "fast" cuts).
-    constant_speed: Option<f64>,
+    /// The open-loop test mode replacing the controller's output (paper §7 "slow" and "fast"
+    /// cuts), if set.
+    open_loop: Option<OpenLoop>,
     /// Speed of the latest control command, m/s (0 before the first control tick).
     commanded_speed: f64,
     /// The operator's trigger, shared with every [`ControlTrigger`] handed out.
     trigger: ControlTrigger,
     /// Timestamp of the first conditioning frame.
     conditioning_since: Option<f64>,
+    /// `now` of the first [`watchdog`](Self::watchdog) call before any frame: the start of the
+    /// first-frame timeout.
+    watchdog_since: Option<f64>,
 }
 
 impl CuttingSession {
@@ -376,18 +500,41 @@ impl CuttingSession {
             pool_lost_since: None,
             acceleration: None,
             analyzed: false,
-            constant_speed: None,
+            open_loop: None,
             commanded_speed: 0.0,
             trigger: ControlTrigger::default(),
             conditioning_since: None,
+            watchdog_since: None,
         })
     }
 
-    /// The same session, but during control the torch moves at the fixed `speed` (m/s) instead
-    /// of the controller's output: the paper's constant-speed comparison cuts (§7: 0.2 cm/s
-    /// "slow", 3.2 cm/s "fast"). Calibration, conditioning and the supervisor are unchanged; the
-    /// controller still sees every frame, but its output is not applied, and telemetry records the
-    /// constant speed with no acceleration.
+    /// The same session in the open-loop test mode ([`OpenLoop`]): during control the torch
+    /// moves at `open_loop.speed` (stepping or ramping to it) instead of the controller's
+    /// output, within the mode's own limits. Calibration, conditioning and the supervisor are
+    /// unchanged; the controller still sees every frame, but its output is not applied.
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use oxycut::{path::CutPath, session::{CuttingSession, OpenLoop, SessionParams}};
+    /// let path = CutPath::straight(Point3::origin(), Point3::new(0.05, 0.0, 0.0))?;
+    /// let ramp = OpenLoop { speed: 0.032, max_speed: 0.04, ramp: Some(0.01) };
+    /// let fast = CuttingSession::new(SessionParams::default(), path)?.with_open_loop(ramp)?;
+    /// assert_eq!(fast.open_loop(), Some(&ramp));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SessionError::OpenLoop`] from [`OpenLoop::validate`].
+    pub fn with_open_loop(mut self, open_loop: OpenLoop) -> Result<Self, SessionError> {
+        open_loop.validate()?;
+        self.open_loop = Some(open_loop);
+        Ok(self)
+    }
+
+    /// The paper's constant-speed comparison cuts (§7: 0.2 cm/s "slow", 3.2 cm/s "fast"): the
+    /// open-loop test mode with a step to `speed` (m/s) at control start and the default limit
+    /// of 5 cm/s, [`OpenLoop::step`]`(speed)` (see [`with_open_loop`](Self::with_open_loop)).
+    /// Telemetry records the constant speed with no acceleration.
     ///
     /// ```
     /// use nalgebra::Point3;
@@ -399,24 +546,19 @@ impl CuttingSession {
     /// ```
     ///
     /// # Errors
-    /// [`SessionError::ConstantSpeed`] unless `speed` is finite and ≥ 0.
-    pub fn with_constant_speed(mut self, speed: f64) -> Result<Self, SessionError> {
-        if !(speed.is_finite() && speed >= 0.0) {
-            return Err(SessionError::ConstantSpeed { speed });
-        }
-        self.constant_speed = Some(speed);
-        Ok(self)
+    /// [`SessionError::OpenLoop`] unless `speed` is finite and in [0, 5 cm/s].
+    pub fn with_constant_speed(self, speed: f64) -> Result<Self, SessionError> {
+        self.with_open_loop(OpenLoop::step(speed))
     }
 
-    /// The fixed control-phase speed set by [`with_constant_speed`](Self::with_constant_speed).
+    /// The open-loop test mode, if set.
+    pub fn open_loop(&self) -> Option<&OpenLoop> {
+        self.open_loop.as_ref()
+    }
+
+    /// The open-loop mode's control-phase speed, if set (m/s).
     pub fn constant_speed(&self) -> Option<f64> {
-        self.constant_speed
-    }
-
-    /// The speed commanded during control: the constant speed if set, else the controller's.
-    fn control_speed(&self) -> f64 {
-        self.constant_speed
-            .unwrap_or_else(|| self.controller.velocity())
+        self.open_loop.map(|o| o.speed)
     }
 
     /// The current phase.
@@ -493,16 +635,42 @@ impl CuttingSession {
         })
     }
 
-    /// Call when no frame has arrived by time `now` (s, the camera's clock): aborts with
-    /// [`Fault::FrameTimeout`] once the last frame is older than the frame timeout.
+    /// Call when no frame has arrived by time `now` (s, the camera's clock), e.g. from a
+    /// framework's timer: aborts with [`Fault::FrameTimeout`] once the last frame is older than
+    /// [`SupervisorParams::frame_timeout`].
+    ///
+    /// Before the first frame, the **first call** starts the count: the session aborts with
+    /// [`Fault::FirstFrameTimeout`] once [`SupervisorParams::first_frame_timeout`] has passed
+    /// since it. So call it from when you start the camera (its clock's origin does not matter),
+    /// and a camera that never delivers stops the session too. A `now` that is not finite aborts
+    /// ([`Fault::NonFinite`]). Returns the abort's output, or `None` (also once stopped).
     pub fn watchdog(&mut self, now: f64) -> Option<Output> {
-        let last = self.last_t?;
-        let waited = now - last;
-        let timeout = self.params.supervisor.frame_timeout;
-        if self.phase.is_stopped() || waited <= timeout {
+        if self.phase.is_stopped() {
             return None;
         }
-        Some(self.abort(Fault::FrameTimeout { waited, timeout }))
+        if !now.is_finite() {
+            return Some(self.abort(Fault::NonFinite {
+                what: "watchdog time",
+            }));
+        }
+        let sup = self.params.supervisor;
+        let fault = match self.last_t {
+            Some(last) => {
+                let waited = now - last;
+                (waited > sup.frame_timeout).then_some(Fault::FrameTimeout {
+                    waited,
+                    timeout: sup.frame_timeout,
+                })
+            }
+            None => {
+                let waited = now - *self.watchdog_since.get_or_insert(now);
+                (waited > sup.first_frame_timeout).then_some(Fault::FirstFrameTimeout {
+                    waited,
+                    timeout: sup.first_frame_timeout,
+                })
+            }
+        };
+        fault.map(|fault| self.abort(fault))
     }
 
     /// Processes one frame (paper §4–§6) and returns what to apply. After the session has
@@ -535,10 +703,20 @@ impl CuttingSession {
 
     /// Runs the session on a rig until the path's end, a fault, or the camera's end of stream:
     /// reads frames, applies each output to the torch, records every sample to `telemetry` and
-    /// flushes it on each phase change and at the end. Returns why it stopped.
+    /// flushes it on each phase change and at the end. Returns why it stopped (also
+    /// [`stop_reason`](Self::stop_reason) from then on).
     ///
     /// The torch is stopped ([`Torch::stop`]) before the first frame and whenever the session
     /// stops; an actuator or telemetry error aborts the session in the same tick.
+    ///
+    /// A telemetry error **after** the session has stopped (the stopping sample not recorded,
+    /// the final flush failing) cannot abort anything: the torch has already been stopped.
+    /// It is still reported, in the returned reason, as
+    /// [`Fault::TelemetryLost`]`{ after, .. }` with the reason the session stopped for in
+    /// `after` (e.g. [`StopReason::PathComplete`]), so that a caller who checks for
+    /// `PathComplete` cannot take an incomplete record for a complete one. The phase stays
+    /// what it was ([`Phase::Finished`] after a completed path). A session already stopped for
+    /// a [`Fault::Telemetry`] keeps that reason.
     pub fn run<C, T, S>(&mut self, camera: &mut C, torch: &mut T, telemetry: &mut S) -> StopReason
     where
         C: Camera + ?Sized,
@@ -546,9 +724,13 @@ impl CuttingSession {
         S: TelemetrySink + ?Sized,
     {
         let mut oxygen = false;
+        // The first telemetry error after the session stopped.
+        let mut lost: Option<String> = None;
         if let Err(e) = torch.stop() {
             let out = self.actuator_fault(e.kind(), format!("{e:?}"));
-            let _ = telemetry.record(&out.sample);
+            if let Err(e) = telemetry.record(&out.sample) {
+                lost.get_or_insert(e.to_string());
+            }
         }
         while !self.phase.is_stopped() {
             let before = self.phase;
@@ -565,19 +747,51 @@ impl CuttingSession {
                 let _ = torch.stop(); // the protective stop, retried once if it was what failed
             }
             if let Err(e) = telemetry.record(&out.sample) {
-                let _ = torch.stop();
-                let stop = self.abort(Fault::Telemetry(e.to_string()));
-                let _ = telemetry.record(&stop.sample);
+                self.telemetry_failed(torch, telemetry, e.to_string(), &mut lost);
             }
             if out.phase != before || self.phase.is_stopped() {
                 if let Err(e) = telemetry.flush() {
-                    let _ = torch.stop();
-                    self.abort(Fault::Telemetry(e.to_string()));
+                    self.telemetry_failed(torch, telemetry, e.to_string(), &mut lost);
                 }
             }
         }
-        let _ = telemetry.flush();
+        if let Err(e) = telemetry.flush() {
+            lost.get_or_insert(e.to_string());
+        }
+        if let Some(message) = lost {
+            let after = self.stop_reason.take().unwrap_or(StopReason::Requested);
+            self.stop_reason = Some(match after {
+                StopReason::Fault(Fault::Telemetry(_) | Fault::TelemetryLost { .. }) => after,
+                after => StopReason::Fault(Fault::TelemetryLost {
+                    after: Box::new(after),
+                    message,
+                }),
+            });
+        }
         self.stop_reason.clone().unwrap_or(StopReason::Requested)
+    }
+
+    /// A telemetry error in [`run`](Self::run): stops the torch, then aborts a running session
+    /// (recording the abort sample if it can), or notes the loss for a stopped one.
+    fn telemetry_failed<T, S>(
+        &mut self,
+        torch: &mut T,
+        telemetry: &mut S,
+        message: String,
+        lost: &mut Option<String>,
+    ) where
+        T: Torch + ?Sized,
+        S: TelemetrySink + ?Sized,
+    {
+        let _ = torch.stop();
+        if self.phase.is_stopped() {
+            lost.get_or_insert(message);
+        } else {
+            let stop = self.abort(Fault::Telemetry(message));
+            if let Err(e) = telemetry.record(&stop.sample) {
+                lost.get_or_insert(e.to_string());
+            }
+        }
     }
 
     /// Supervisor checks every frame must pass; returns the interval since the last frame.
@@ -712,11 +926,21 @@ impl CuttingSession {
         let command = self.controller.update(s, t).map_err(|_| Fault::NonFinite {
             what: "controller input",
         })?;
-        self.acceleration = self
-            .constant_speed
-            .is_none()
-            .then_some(command.acceleration);
-        self.commanded_speed = self.control_speed();
+        (self.commanded_speed, self.acceleration) = match self.open_loop {
+            None => (command.velocity, Some(command.acceleration)),
+            Some(OpenLoop {
+                speed, ramp: None, ..
+            }) => (speed, None),
+            Some(OpenLoop {
+                speed,
+                ramp: Some(ramp),
+                ..
+            }) => {
+                let ramping = self.commanded_speed < speed;
+                let v = (self.commanded_speed + ramp * dt).min(speed);
+                (v, Some(if ramping { ramp } else { 0.0 }))
+            }
+        };
         if !self.position.is_finite() {
             return Err(Fault::NonFinite { what: "position" });
         }
@@ -765,7 +989,7 @@ impl CuttingSession {
     /// phase (a transition takes effect from the next frame); `phase` is the phase after it.
     fn output(&self, t: f64, processed_in: Phase) -> Output {
         let (oxygen, speed, acceleration) = match processed_in {
-            Phase::Control => (true, self.control_speed(), self.acceleration),
+            Phase::Control => (true, self.commanded_speed, self.acceleration),
             _ => (false, 0.0, None),
         };
         let mut sample = self.sample(t, speed, acceleration);

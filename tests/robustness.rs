@@ -3,13 +3,18 @@
 
 mod common;
 
-use common::invariants::{check_features, check_output};
+use common::invariants::{check_features, Checker, Limits};
 use image::{Rgb, RgbImage};
 use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
+use oxycut::control::ControlParams;
 use oxycut::hardware::{ErrorKind, Frame};
 use oxycut::path::CutPath;
-use oxycut::session::{Conditioning, CuttingSession, SessionParams};
+use oxycut::session::{
+    Conditioning, CuttingSession, Fault, OpenLoop, Phase, SessionParams, StopReason,
+    SupervisorParams,
+};
+use oxycut::state::StateReference;
 use oxycut::synthetic::{flame_frame, SyntheticPool};
 use oxycut::vision::{
     analyze_frame, Calibration, CalibrationParams, Centroid, ColorWeights, FrameAnalyzer, RgbView,
@@ -110,13 +115,78 @@ fn images() -> Vec<RgbImage> {
     ]
 }
 
+/// Valid controller parameters, around and well away from the paper's.
+fn control_params() -> impl Strategy<Value = ControlParams> {
+    (
+        prop_oneof![Just(2.0), 1e-3..50.0f64],
+        prop_oneof![Just(0.02), 1e-4..0.2f64],
+        prop_oneof![Just(0.008), 1e-4..1.0f64],
+        (0.0..1.0f64, 0.0..1.0f64, 0.0..=1.0f64),
+        prop_oneof![Just(None), (0.01..=1.0f64).prop_map(Some)],
+    )
+        .prop_map(
+            |(gain, v_max, a_max, (c, i, lambda), filter)| ControlParams {
+                gain,
+                reference: StateReference {
+                    convexity: c,
+                    intensity: i,
+                    lambda,
+                },
+                v_max,
+                a_max,
+                filter,
+            },
+        )
+}
+
+/// Valid supervisor limits, tight and loose.
+fn supervisor_params() -> impl Strategy<Value = SupervisorParams> {
+    (
+        prop_oneof![Just(0.5), 0.01..2.0f64],
+        prop_oneof![Just(5.0), 0.01..10.0f64],
+        prop_oneof![Just(0.25), 0.01..0.5f64],
+        prop_oneof![Just(1.0), 0.01..3.0f64],
+        prop_oneof![Just(0.2), 0.0..=1.0f64],
+    )
+        .prop_map(
+            |(frame_timeout, first_frame_timeout, max_dt, pool_lost_grace, min_state)| {
+                SupervisorParams {
+                    frame_timeout,
+                    first_frame_timeout,
+                    max_dt,
+                    pool_lost_grace,
+                    min_state,
+                }
+            },
+        )
+}
+
+/// The closed loop, or a valid open-loop test mode (a step or a ramp, often faster than any
+/// `v_max` the closed loop gets, as the paper's 3.2 cm/s cut).
+fn open_loop() -> impl Strategy<Value = Option<OpenLoop>> {
+    prop_oneof![
+        2 => Just(None),
+        1 => prop_oneof![Just(0.002), Just(0.032), 0.0..0.05f64].prop_map(|v| Some(OpenLoop::step(v))),
+        1 => (0.0..1.0f64, 1e-3..0.2f64, 1e-4..1.0f64).prop_map(|(f, max_speed, ramp)| Some(OpenLoop {
+            speed: f * max_speed,
+            max_speed,
+            ramp: Some(ramp),
+        })),
+    ]
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
     /// The `session_ticks` fuzz target, bounded: any sequence of frames, timestamps, actuator
-    /// results and operator calls keeps every output safe.
+    /// results and operator calls, with any valid controller and supervisor parameters, in the
+    /// closed loop or the open-loop test mode, keeps every output within that mode's limits.
     #[test]
-    fn any_tick_sequence_is_safe(steps in prop::collection::vec(step(), 0..120), mode in 0u8..3, length in 0.001..0.05f64) {
+    fn any_tick_sequence_is_safe(
+        steps in prop::collection::vec(step(), 0..120), mode in 0u8..3, length in 0.001..0.05f64,
+        control in control_params(), supervisor in supervisor_params(), open_loop in open_loop(),
+        good_start in prop::bool::weighted(0.9),
+    ) {
         let conditioning = match mode {
             0 => Conditioning::Frames(3),
             1 => Conditioning::Automatic(PreheatParams { readiness: 0.5, hold: 0.1, timeout: 2.0 }),
@@ -125,15 +195,22 @@ proptest! {
         let params = SessionParams {
             calibration: CalibrationParams { frames: 2, max_spread: 2.0 },
             conditioning,
+            control,
+            supervisor,
             ..SessionParams::default()
         };
         let path = CutPath::straight(Point3::origin(), Point3::new(length, 0.0, 0.0)).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let mut session = CuttingSession::new(params, path).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        if let Some(o) = open_loop {
+            session = session.with_open_loop(o).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        }
+        let mut checker = Checker::new(Limits::of(&params, open_loop));
         let images = images();
         let mut t = 0.0;
-        // A good start (calibration on the flame, a hot pool), then anything.
+        // Mostly a good start (calibration on the flame, a hot pool), then anything.
         let prefix = [0, 0, 1, 1, 1, 1].map(|image| Step::Frame { dt: 1.0 / 30.0, image });
-        for step in prefix.into_iter().chain(steps) {
+        let prefix = if good_start { &prefix[..] } else { &[] };
+        for step in prefix.iter().cloned().chain(steps) {
             let was_stopped = session.phase().is_stopped();
             let out = match step {
                 Step::Frame { dt, image } => {
@@ -147,8 +224,92 @@ proptest! {
                 Step::Stop => Some(session.request_stop()),
             };
             if let Some(out) = out {
-                check_output(&out, &params, was_stopped).map_err(TestCaseError::fail)?;
+                checker.check(&out, was_stopped).map_err(TestCaseError::fail)?;
+            }
+            if session.phase().is_stopped() {
+                prop_assert!(session.stop_reason().is_some());
             }
         }
+    }
+
+    /// Any parameters at all, valid or not: construction is a typed error or a session whose
+    /// outputs are safe (no panic, no NaN command).
+    #[test]
+    fn any_parameters_are_rejected_or_safe(
+        gain in or_any(2.0), v_max in or_any(0.02), a_max in or_any(0.008), reference in (or_any(0.95), or_any(0.25), or_any(0.5)),
+        filter in prop_oneof![Just(None), or_any(0.5).prop_map(Some)],
+        sup in (or_any(0.5), or_any(5.0), or_any(0.25), or_any(1.0), or_any(0.2)),
+        open in prop_oneof![Just(None), (or_any(0.032), or_any(0.05), prop_oneof![Just(None), or_any(0.01).prop_map(Some)]).prop_map(Some)],
+        frames in 0usize..40,
+    ) {
+        let params = SessionParams {
+            calibration: CalibrationParams { frames: 2, max_spread: 2.0 },
+            conditioning: Conditioning::Frames(2),
+            control: ControlParams {
+                gain, v_max, a_max, filter,
+                reference: StateReference { convexity: reference.0, intensity: reference.1, lambda: reference.2 },
+            },
+            supervisor: SupervisorParams {
+                frame_timeout: sup.0, first_frame_timeout: sup.1, max_dt: sup.2, pool_lost_grace: sup.3, min_state: sup.4,
+            },
+            ..SessionParams::default()
+        };
+        let open_loop = open.map(|(speed, max_speed, ramp)| OpenLoop { speed, max_speed, ramp });
+        let path = CutPath::straight(Point3::origin(), Point3::new(0.01, 0.0, 0.0)).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let session = CuttingSession::new(params, path).and_then(|s| match open_loop {
+            Some(o) => s.with_open_loop(o),
+            None => Ok(s),
+        });
+        let valid = params.control.validate().is_ok()
+            && params.supervisor.validate().is_ok()
+            && open_loop.is_none_or(|o| o.validate().is_ok());
+        let Ok(mut session) = session else {
+            prop_assert!(!valid, "valid parameters rejected");
+            return Ok(());
+        };
+        prop_assert!(valid, "invalid parameters accepted");
+        let mut checker = Checker::new(Limits::of(&params, open_loop));
+        let images = images();
+        for k in 0..frames {
+            let image = &images[if k < 2 { 0 } else { 1 }];
+            let was_stopped = session.phase().is_stopped();
+            let out = session.tick(Frame { timestamp: k as f64 / 30.0, image: RgbView::from(image) });
+            checker.check(&out, was_stopped).map_err(TestCaseError::fail)?;
+        }
+    }
+}
+
+/// No frame at all: the watchdog aborts once the first-frame timeout has passed since its first
+/// call, whatever the supervisor's limits.
+#[test]
+fn a_camera_that_never_delivers_is_caught_by_the_watchdog() {
+    let mut runner = proptest::test_runner::TestRunner::default();
+    let result = runner.run(&(supervisor_params(), 0.0..1e6f64), |(supervisor, t0)| {
+        let params = SessionParams {
+            supervisor,
+            ..SessionParams::default()
+        };
+        let path = CutPath::straight(Point3::origin(), Point3::new(0.01, 0.0, 0.0))
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut session =
+            CuttingSession::new(params, path).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let timeout = supervisor.first_frame_timeout;
+        prop_assert!(session.watchdog(t0).is_none());
+        prop_assert!(session.watchdog(t0 + 0.5 * timeout).is_none());
+        let out = session.watchdog(t0 + 1.01 * timeout + 1e-9);
+        let out = out.ok_or_else(|| TestCaseError::fail("no abort"))?;
+        prop_assert_eq!(
+            (out.phase, out.oxygen, out.command.speed),
+            (Phase::Aborted, false, 0.0)
+        );
+        let is_first_frame_timeout = matches!(
+            session.stop_reason(),
+            Some(StopReason::Fault(Fault::FirstFrameTimeout { .. }))
+        );
+        prop_assert!(is_first_frame_timeout);
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
     }
 }

@@ -7,7 +7,9 @@ use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
 use oxycut::hardware::{Camera, ErrorKind, ErrorType, Frame, Torch};
 use oxycut::path::{CutPath, MotionCommand};
-use oxycut::session::{Conditioning, CuttingSession, Fault, Phase, SessionParams, StopReason};
+use oxycut::session::{
+    Conditioning, CuttingSession, Fault, OpenLoop, Phase, SessionError, SessionParams, StopReason,
+};
 use oxycut::synthetic::{flame_frame, SyntheticPool};
 #[cfg(feature = "csv")]
 use oxycut::telemetry::CsvTelemetry;
@@ -639,4 +641,331 @@ fn an_invalid_conditioning_timeout_is_rejected() {
         let e = CuttingSession::new(params(Conditioning::External { timeout }), path(1.0));
         assert!(e.is_err(), "timeout {timeout} accepted");
     }
+}
+
+/// Speeds of the control-phase samples and their accelerations.
+fn control_samples(samples: &[Sample]) -> Vec<(f64, Option<f64>)> {
+    samples
+        .iter()
+        .filter(|s| s.phase == Phase::Control)
+        .map(|s| (s.velocity, s.acceleration))
+        .collect()
+}
+
+fn open_loop_run(open_loop: OpenLoop, length: f64, control: usize) -> (StopReason, Vec<Sample>) {
+    let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(length))
+        .and_then(|s| s.with_open_loop(open_loop))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut camera = ScriptedCamera::new(script(control));
+    let mut torch = RecordingTorch::default();
+    let mut samples = Vec::new();
+    let reason = session.run(&mut camera, &mut torch, &mut samples);
+    assert!(!torch.oxygen_on());
+    (reason, samples)
+}
+
+#[test]
+fn the_papers_fast_cut_is_an_open_loop_step_above_the_controllers_v_max() {
+    // 3.2 cm/s against v_max = 2 cm/s: allowed in the open-loop test mode, whose own limit is
+    // 5 cm/s by default; a step at control start, reported with no acceleration.
+    assert_eq!(OpenLoop::step(0.032).max_speed, 0.05);
+    assert!(0.032 > params(Conditioning::Frames(2)).control.v_max);
+    let (reason, samples) = open_loop_run(OpenLoop::step(0.032), 1.0, 10);
+    assert_eq!(reason, StopReason::Fault(Fault::EndOfStream));
+    let control = control_samples(&samples);
+    assert_eq!(control.len(), 10);
+    assert!(control.iter().all(|&c| c == (0.032, None)));
+    // Beyond the mode's own limit: rejected at construction, naming the field.
+    let too_fast = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))
+        .and_then(|s| s.with_constant_speed(0.051));
+    assert!(
+        matches!(
+            too_fast,
+            Err(SessionError::OpenLoop {
+                field: "open_loop.speed",
+                ..
+            })
+        ),
+        "{too_fast:?}"
+    );
+}
+
+#[test]
+fn an_open_loop_ramp_accelerates_at_its_stated_rate_and_says_so() {
+    let ramp = OpenLoop {
+        speed: 0.032,
+        max_speed: 0.05,
+        ramp: Some(0.05),
+    };
+    let (_, samples) = open_loop_run(ramp, 1.0, 40);
+    let control = control_samples(&samples);
+    // 0.05 m/s² at 30 fps: +1/600 m/s per frame, 0.032 m/s after 19.2 frames.
+    let mut previous = 0.0;
+    for (k, &(v, a)) in control.iter().enumerate() {
+        let expected = (0.05 * (k + 1) as f64 / FPS).min(0.032);
+        assert!((v - expected).abs() < 1e-12, "frame {k}: {v} vs {expected}");
+        assert!(v - previous <= 0.05 / FPS + 1e-15);
+        let ramping = previous < 0.032;
+        assert_eq!(a, Some(if ramping { 0.05 } else { 0.0 }), "frame {k}");
+        previous = v;
+    }
+    assert_eq!(control.last().map(|c| c.0), Some(0.032));
+}
+
+#[test]
+fn open_loop_limits_are_validated() {
+    let good = OpenLoop::step(0.01);
+    for (bad, field) in [
+        (
+            OpenLoop {
+                speed: -0.001,
+                ..good
+            },
+            "open_loop.speed",
+        ),
+        (
+            OpenLoop {
+                speed: f64::NAN,
+                ..good
+            },
+            "open_loop.speed",
+        ),
+        (
+            OpenLoop {
+                speed: 0.06,
+                ..good
+            },
+            "open_loop.speed",
+        ),
+        (
+            OpenLoop {
+                max_speed: 0.0,
+                ..good
+            },
+            "open_loop.max_speed",
+        ),
+        (
+            OpenLoop {
+                max_speed: f64::INFINITY,
+                ..good
+            },
+            "open_loop.max_speed",
+        ),
+        (
+            OpenLoop {
+                ramp: Some(0.0),
+                ..good
+            },
+            "open_loop.ramp",
+        ),
+        (
+            OpenLoop {
+                ramp: Some(f64::NAN),
+                ..good
+            },
+            "open_loop.ramp",
+        ),
+        (
+            OpenLoop {
+                ramp: Some(-1.0),
+                ..good
+            },
+            "open_loop.ramp",
+        ),
+    ] {
+        let e = bad.validate();
+        assert!(
+            matches!(e, Err(SessionError::OpenLoop { field: f, .. }) if f == field),
+            "{bad:?}: {e:?}"
+        );
+        let session = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))
+            .and_then(|s| s.with_open_loop(bad));
+        assert!(session.is_err(), "{bad:?} accepted");
+    }
+    assert_eq!(good.validate(), Ok(()));
+    assert_eq!(OpenLoop::step(0.0).validate(), Ok(()));
+}
+
+#[test]
+fn a_camera_that_never_delivers_aborts_from_the_first_watchdog_call() {
+    let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        params(Conditioning::Frames(2))
+            .supervisor
+            .first_frame_timeout,
+        5.0
+    );
+    // The first call starts the count, on the camera's clock (any origin).
+    assert!(session.watchdog(100.0).is_none());
+    assert!(session.watchdog(104.9).is_none());
+    let out = session
+        .watchdog(105.5)
+        .unwrap_or_else(|| panic!("no abort without a single frame"));
+    assert_eq!(
+        (out.phase, out.oxygen, out.command.speed),
+        (Phase::Aborted, false, 0.0)
+    );
+    assert_eq!(
+        session.stop_reason(),
+        Some(&StopReason::Fault(Fault::FirstFrameTimeout {
+            waited: 5.5,
+            timeout: 5.0
+        }))
+    );
+    // A frame arriving after that changes nothing.
+    let image = flame();
+    let out = session.tick(Frame {
+        timestamp: 106.0,
+        image: RgbView::from(&image),
+    });
+    assert_eq!((out.phase, out.oxygen), (Phase::Aborted, false));
+}
+
+#[test]
+fn after_the_first_frame_the_watchdog_uses_the_frame_timeout() {
+    let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(session.watchdog(0.0).is_none());
+    let image = flame();
+    session.tick(Frame {
+        timestamp: 4.0,
+        image: RgbView::from(&image),
+    });
+    // 5.2 s after the watchdog's start, but only 1.2 s after the frame: a frame timeout.
+    let out = session.watchdog(5.2).unwrap_or_else(|| panic!("no abort"));
+    assert_eq!((out.oxygen, out.command.speed), (false, 0.0));
+    assert!(matches!(
+        session.stop_reason(),
+        Some(StopReason::Fault(Fault::FrameTimeout { .. }))
+    ));
+}
+
+#[test]
+fn a_non_finite_watchdog_time_aborts() {
+    for now in [f64::NAN, f64::INFINITY] {
+        let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let out = session.watchdog(now).unwrap_or_else(|| panic!("no abort"));
+        assert_eq!((out.oxygen, out.command.speed), (false, 0.0));
+        assert_eq!(
+            session.stop_reason(),
+            Some(&StopReason::Fault(Fault::NonFinite {
+                what: "watchdog time"
+            }))
+        );
+    }
+}
+
+#[test]
+fn an_invalid_first_frame_timeout_is_rejected() {
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut p = params(Conditioning::Frames(2));
+        p.supervisor.first_frame_timeout = bad;
+        assert!(
+            matches!(
+                CuttingSession::new(p, path(1.0)),
+                Err(SessionError::Supervisor {
+                    field: "first_frame_timeout",
+                    ..
+                })
+            ),
+            "{bad}"
+        );
+    }
+}
+
+#[test]
+fn a_camera_timing_out_before_its_first_frame_aborts_run() {
+    let r = run(vec![Shot::Error(ErrorKind::Timeout)]);
+    assert!(matches!(
+        fault(&r),
+        Fault::Camera {
+            kind: ErrorKind::Timeout,
+            ..
+        }
+    ));
+    assert_safe_stop(&r, Phase::Aborted);
+    assert_eq!(r.samples.len(), 1);
+    assert!(!r.torch.calls.contains(&Call::Oxygen(true)));
+}
+
+/// A sink that keeps every sample but fails once it has seen the session stop: its flush
+/// (`fail_flush`) or its record of the stopping sample (`fail_stop_record`).
+#[derive(Default)]
+struct FailsAtTheEnd {
+    inner: Vec<Sample>,
+    fail_flush: bool,
+    fail_stop_record: bool,
+}
+
+impl TelemetrySink for FailsAtTheEnd {
+    fn record(&mut self, sample: &Sample) -> Result<(), TelemetryError> {
+        if self.fail_stop_record && sample.phase.is_stopped() {
+            return Err(TelemetryError::Io(std::io::Error::other("disk full")));
+        }
+        self.inner.push(*sample);
+        Ok(())
+    }
+    fn flush(&mut self) -> Result<(), TelemetryError> {
+        let stopped = self.inner.last().is_some_and(|s| s.phase.is_stopped());
+        if self.fail_flush && stopped {
+            return Err(TelemetryError::Io(std::io::Error::other("disk full")));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn telemetry_lost_after_a_completed_path_is_reported() {
+    for (fail_flush, fail_stop_record) in [(true, false), (false, true)] {
+        let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(0.002))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut camera = ScriptedCamera::new(script(200));
+        let mut torch = RecordingTorch::default();
+        let mut sink = FailsAtTheEnd {
+            fail_flush,
+            fail_stop_record,
+            ..FailsAtTheEnd::default()
+        };
+        let reason = session.run(&mut camera, &mut torch, &mut sink);
+        match &reason {
+            StopReason::Fault(Fault::TelemetryLost { after, .. }) => {
+                assert_eq!(**after, StopReason::PathComplete)
+            }
+            other => panic!("flush {fail_flush}, record {fail_stop_record}: {other:?}"),
+        }
+        assert_eq!(session.stop_reason(), Some(&reason));
+        // The cut itself finished cleanly.
+        assert_eq!(session.phase(), Phase::Finished);
+        assert_eq!(session.position(), 0.002);
+        assert_eq!(torch.calls.last(), Some(&Call::Stop));
+        assert!(!torch.oxygen_on());
+    }
+}
+
+#[test]
+fn telemetry_lost_after_an_abort_keeps_the_fault() {
+    let mut shots = script(3);
+    shots.push(Shot::Error(ErrorKind::Disconnected));
+    let mut session = CuttingSession::new(params(Conditioning::Frames(2)), path(1.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut camera = ScriptedCamera::new(shots);
+    let mut torch = RecordingTorch::default();
+    let mut sink = FailsAtTheEnd {
+        fail_flush: true,
+        ..FailsAtTheEnd::default()
+    };
+    let reason = session.run(&mut camera, &mut torch, &mut sink);
+    let StopReason::Fault(Fault::TelemetryLost { after, .. }) = &reason else {
+        panic!("{reason:?}")
+    };
+    assert!(matches!(
+        **after,
+        StopReason::Fault(Fault::Camera {
+            kind: ErrorKind::Disconnected,
+            ..
+        })
+    ));
+    assert_eq!(session.phase(), Phase::Aborted);
 }

@@ -1,5 +1,7 @@
 //! Any sequence of frames, timestamps, actuator results and operator calls fed to the session:
-//! every output is finite and within the limits, and every stop leaves oxygen off and speed 0.
+//! with any controller and supervisor parameters, in the closed loop or the open-loop test mode:
+//! invalid parameters are typed errors, every output is finite and within that mode's limits, and
+//! every stop leaves oxygen off and speed 0.
 #![no_main]
 
 #[path = "../../tests/common/invariants.rs"]
@@ -15,7 +17,9 @@ use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
 use oxycut::hardware::{ErrorKind, Frame};
 use oxycut::path::CutPath;
-use oxycut::session::{Conditioning, CuttingSession, SessionParams};
+use oxycut::control::ControlParams;
+use oxycut::session::{Conditioning, CuttingSession, OpenLoop, SessionParams, SupervisorParams};
+use oxycut::state::StateReference;
 use oxycut::synthetic::{flame_frame, SyntheticPool};
 use oxycut::vision::{CalibrationParams, RgbView};
 
@@ -35,21 +39,77 @@ fn images() -> &'static [RgbImage] {
     })
 }
 
+/// Controller, supervisor and open-loop parameters from the bytes: mostly the paper's, sometimes
+/// scaled, sometimes anything (then construction must be a typed error, never a panic).
+fn control(u: &mut Input) -> ControlParams {
+    ControlParams {
+        gain: u.f64_near(2.0),
+        reference: StateReference {
+            convexity: u.f64_near(0.95),
+            intensity: u.f64_near(0.25),
+            lambda: u.f64_near(0.5),
+        },
+        v_max: u.f64_near(0.02),
+        a_max: u.f64_near(0.008),
+        filter: (u.u8() % 4 == 0).then(|| u.f64_near(0.5)),
+    }
+}
+
+fn supervisor(u: &mut Input) -> SupervisorParams {
+    SupervisorParams {
+        frame_timeout: u.f64_near(0.5),
+        first_frame_timeout: u.f64_near(5.0),
+        max_dt: u.f64_near(0.25),
+        pool_lost_grace: u.f64_near(1.0),
+        min_state: u.f64_near(0.2),
+    }
+}
+
+fn open_loop(u: &mut Input) -> Option<OpenLoop> {
+    match u.u8() % 4 {
+        0 | 1 => None,
+        2 => Some(OpenLoop::step(u.f64_near(0.032))),
+        _ => Some(OpenLoop {
+            speed: u.f64_near(0.032),
+            max_speed: u.f64_near(0.05),
+            ramp: Some(u.f64_near(0.01)),
+        }),
+    }
+}
+
 fuzz_target!(|data: &[u8]| {
     let mut u = Input(data);
     let conditioning = match u.u8() % 3 {
         0 => Conditioning::Frames(usize::from(u.u8() % 8)),
         1 => Conditioning::Automatic(PreheatParams { readiness: 0.5, hold: 0.1, timeout: 2.0 }),
-        _ => Conditioning::External,
+        _ => Conditioning::External { timeout: 1.5 },
     };
     let params = SessionParams {
         calibration: CalibrationParams { frames: 1 + usize::from(u.u8() % 3), max_spread: 2.0 },
         conditioning,
+        control: control(&mut u),
+        supervisor: supervisor(&mut u),
         ..SessionParams::default()
     };
+    let open_loop = open_loop(&mut u);
     let length = 0.0005 + f64::from(u.u8()) * 1e-4;
     let path = CutPath::straight(Point3::origin(), Point3::new(length, 0.0, 0.0)).expect("valid path");
-    let mut session = CuttingSession::new(params, path).expect("valid parameters");
+    let session = CuttingSession::new(params, path).and_then(|s| match open_loop {
+        Some(o) => s.with_open_loop(o),
+        None => Ok(s),
+    });
+    let valid = params.control.validate().is_ok()
+        && params.supervisor.validate().is_ok()
+        && open_loop.is_none_or(|o| o.validate().is_ok());
+    let mut session = match session {
+        Ok(session) => session,
+        Err(e) => {
+            assert!(!valid, "valid parameters rejected: {e}");
+            return;
+        }
+    };
+    assert!(valid, "invalid parameters accepted: {params:?} {open_loop:?}");
+    let mut checker = invariants::Checker::new(invariants::Limits::of(&params, open_loop));
     let images = images();
     let mut t = f64::from(u.u8());
     while !u.rest().is_empty() {
@@ -70,7 +130,7 @@ fuzz_target!(|data: &[u8]| {
                 Some(session.tick(Frame { timestamp: t, image: RgbView::from(image) }))
             }
             220..=229 => Some(session.actuator_fault(ErrorKind::Other, "injected")),
-            230..=239 => session.watchdog(t + f64::from(u.u8()) / 200.0),
+            230..=239 => session.watchdog(t + f64::from(u.u8()) / 20.0),
             240..=249 => {
                 session.trigger_control();
                 None
@@ -78,9 +138,12 @@ fuzz_target!(|data: &[u8]| {
             _ => Some(session.request_stop()),
         };
         if let Some(out) = out {
-            if let Err(e) = invariants::check_output(&out, &params, was_stopped) {
+            if let Err(e) = checker.check(&out, was_stopped) {
                 panic!("{e}");
             }
+        }
+        if session.phase().is_stopped() {
+            assert!(session.stop_reason().is_some());
         }
     }
 });
