@@ -83,6 +83,7 @@ pub const DOCS: &[(&str, &str)] = &[
     ("control.reference.convexity", "c*, desired pool convexity (§6 B, §7); finite"),
     ("control.reference.intensity", "i*, desired normalised pool intensity (§6 B, §7); finite"),
     ("control.reference.lambda", "λ of s* (§5 D, §7); in [0, 1]"),
+    ("supervisor.first_frame_timeout", "longest wait for the first frame, counted from the first watchdog call, s; > 0"),
     ("supervisor.frame_timeout", "longest wait for a frame, s; > 0"),
     ("supervisor.max_dt", "largest interval between consecutive frames, s; > 0"),
     ("supervisor.pool_lost_grace", "how long the pool may be lost during control, s; > 0"),

@@ -189,6 +189,8 @@ fn run(args: &Args, mode: progress::Mode) -> Result<ExitCode, String> {
     let how = match &reason {
         StopReason::PathComplete => "path complete".to_string(),
         StopReason::Requested => "stop requested".to_string(),
+        // The cut itself ended; only its record is incomplete (exit 1 all the same).
+        StopReason::Fault(f @ Fault::TelemetryLost { .. }) => f.to_string(),
         StopReason::Fault(f) => format!("aborted: {f}"),
     };
     eprintln!(
