@@ -3,8 +3,8 @@
 
 Usage:
     python3 testdata/opencv_reference.py --thresholds R,G,B --centroid X,Y \
-        --baseline I [--sigma S] [--max-distance D] [--weights R,G,B] \
-        [--saturation S] [--lambda L] FRAME...
+        --baseline I [--sigma S | --sigma-x SX --sigma-y SY] [--max-distance D] \
+        [--weights R,G,B] [--saturation S] [--lambda L] FRAME...
 
 Prints CSV to stdout with the header
 
@@ -119,13 +119,17 @@ def find_pool(cls, centroid, max_distance):
     return best[1], best[2]
 
 
-def raw_intensity(cls, centroid, sigma, weights):
+def raw_intensity(cls, centroid, sigma, weights, sigma_y=None):
+    """Sum of g * w over the frame; sigma is sigma_x, and sigma_y defaults to it."""
+    if sigma_y is None:
+        sigma_y = sigma
     h, w = cls.shape
     xc, yc = centroid
     x = np.arange(w, dtype=np.float64)[None, :]
     y = np.arange(h, dtype=np.float64)[:, None]
-    two_s2 = 2.0 * sigma * sigma
-    g = np.exp(-((x - xc) ** 2) / two_s2 - ((y - yc) ** 2) / two_s2)
+    two_sx2 = 2.0 * sigma * sigma
+    two_sy2 = 2.0 * sigma_y * sigma_y
+    g = np.exp(-((x - xc) ** 2) / two_sx2 - ((y - yc) ** 2) / two_sy2)
     wmap = np.zeros(cls.shape, np.float64)
     wmap[cls == RED] = weights[0]
     wmap[cls == GREEN] = weights[1]
@@ -139,7 +143,10 @@ def main(argv=None):
                     type=lambda s: parse_triple(s, int, "thresholds"))
     ap.add_argument("--centroid", required=True, type=parse_pair)
     ap.add_argument("--baseline", required=True, type=float)
-    ap.add_argument("--sigma", default=30.0, type=float)
+    ap.add_argument("--sigma", default=30.0, type=float,
+                    help="sigma_x and sigma_y (default 30)")
+    ap.add_argument("--sigma-x", default=None, type=float, help="sigma_x (default: --sigma)")
+    ap.add_argument("--sigma-y", default=None, type=float, help="sigma_y (default: --sigma)")
     ap.add_argument("--max-distance", default=60.0, type=float)
     ap.add_argument("--weights", default="0.01,0.04,0.16",
                     type=lambda s: parse_triple(s, float, "weights"))
@@ -150,8 +157,10 @@ def main(argv=None):
 
     if not args.baseline > 0:
         ap.error("--baseline must be > 0")
-    if not args.sigma > 0:
-        ap.error("--sigma must be > 0")
+    sigma_x = args.sigma if args.sigma_x is None else args.sigma_x
+    sigma_y = args.sigma if args.sigma_y is None else args.sigma_y
+    if not (sigma_x > 0 and sigma_y > 0):
+        ap.error("--sigma, --sigma-x and --sigma-y must be > 0")
     if not args.saturation > 0:
         ap.error("--saturation must be > 0")
 
@@ -166,7 +175,7 @@ def main(argv=None):
             continue
         cls = segment(rgb, args.thresholds)
         pool = find_pool(cls, args.centroid, args.max_distance)
-        raw = raw_intensity(cls, args.centroid, args.sigma, args.weights)
+        raw = raw_intensity(cls, args.centroid, sigma_x, args.weights, sigma_y)
         norm = raw / args.baseline
         inten = min(args.saturation, norm) / args.saturation
         if pool is None:
