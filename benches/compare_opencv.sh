@@ -5,7 +5,7 @@
 #   bash benches/compare_opencv.sh            # 640x480, 1280x720, 1920x1080
 #   SIZES="640x480 1920x1080" ROUNDS=20 REPEATS=3 bash benches/compare_opencv.sh
 #
-# Frames come from the synth_frames example (8 pools per size, the flame frame calibrates).
+# Frames come from `oxycut synth` (8 pools per size, the flame frame calibrates).
 # Each side prints the median over ROUNDS rounds of its cost per frame; with REPEATS > 1 the two
 # sides alternate and the table shows the median of the repeats. Needs python3 with numpy and
 # opencv-python-headless.
@@ -18,19 +18,19 @@ REPEATS=${REPEATS:-3}
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 
-cargo build --release --quiet --example analyze --example synth_frames
-BIN=target/release/examples
+cargo build --release --quiet -p oxycut-cli
+OXYCUT=${CARGO_TARGET_DIR:-target}/release/oxycut
 
 median() { sort -n | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
 declare -A OURS THEIRS
 for size in $SIZES; do
     dir="$WORK/$size"
-    "$BIN/synth_frames" --out "$dir" --size "$size"
+    "$OXYCUT" synth --out "$dir" --size "$size"
     : > "$WORK/ours_$size"
     : > "$WORK/theirs_$size"
     for _ in $(seq "$REPEATS"); do
-        "$BIN/analyze" --calibrate-from "$dir/flame.png" --bench "$ROUNDS" -- "$dir"/pool_*.png \
+        "$OXYCUT" analyze --calibrate-from "$dir/flame.png" --bench "$ROUNDS" -- "$dir"/pool_*.png \
             2>&1 >/dev/null | sed -n 's/^bench: \([0-9]*\) ns.*/\1/p' >> "$WORK/ours_$size"
         # OpenBLAS's core-type overrides slow numpy down on some processors: unset them here only.
         env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE \

@@ -221,8 +221,8 @@ impl PoolFeatures {
 ///
 /// # Allocation
 /// After warm-up, [`analyze_into`](Self::analyze_into) allocates nothing
-/// (`tests/no_alloc.rs`, `tests/no_alloc_resize.rs` count): the first frame of a size sizes the
-/// visited-pixel bitmap (one bit per pixel, its capacity kept for the largest frame seen) and
+/// (`tests/no_alloc.rs` counts, also for smaller frames after a larger one): the first frame of
+/// a size sizes the visited-pixel bitmap (one bit per pixel, its capacity kept for the largest frame seen) and
 /// the Gaussian tables (rebuilt when the frame size changes, into the same capacity when the
 /// window is no longer); the fill stack, the run list and the point buffers (here and in `out`)
 /// keep the largest capacity any frame has needed, so only a frame needing more than every frame
