@@ -1,5 +1,7 @@
 //! Any dimensions, stride, bytes, parameters and centroid through the public constructors:
-//! either a typed error, or features in range that equal the free functions'.
+//! either a typed error, or features in range that equal the free functions': the same pool,
+//! and a raw intensity within `window_error_bound` of the full-frame sum (rounding aside),
+//! bit-identical when the ±6σ window covers the frame.
 #![no_main]
 
 #[path = "../../tests/common/invariants.rs"]
@@ -8,6 +10,7 @@ mod input;
 
 use input::Input;
 use libfuzzer_sys::fuzz_target;
+use oxycut::vision::intensity::{window_error_bound, window_range};
 use oxycut::vision::{analyze_frame, Calibration, Centroid, ColorWeights, FrameAnalyzer, RgbView, Thresholds, VisionParams};
 
 fuzz_target!(|data: &[u8]| {
@@ -33,8 +36,17 @@ fuzz_target!(|data: &[u8]| {
             }
             let reference = analyze_frame(view, &params, &cal).expect("valid parameters");
             assert_eq!(fast.shape, reference.shape);
-            let bound = 1e-6 * reference.raw_intensity.abs() + 1e-5;
-            assert!((fast.raw_intensity - reference.raw_intensity).abs() <= bound);
+            assert_eq!(fast.contour, reference.contour);
+            assert_eq!(fast.hull, reference.hull);
+            let (fx, rx) = (fast.raw_intensity, reference.raw_intensity);
+            let covers = window_range(cal.centroid.x, params.sigma_x, w) == (0..w) && window_range(cal.centroid.y, params.sigma_y, h) == (0..h);
+            if covers {
+                assert_eq!(fx.to_bits(), rx.to_bits(), "window covers the frame: {fx} vs {rx}");
+            } else {
+                // Every term is ≥ 0, so the sums' rounding is relative to the reference.
+                let bound = window_error_bound(params.sigma_x, params.sigma_y, params.weights.blue) + 1e-12 * rx;
+                assert!((fx - rx).abs() <= bound, "raw intensity {fx} vs {rx}: error above the bound {bound}");
+            }
         }
     }
 });
