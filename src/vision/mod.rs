@@ -11,6 +11,8 @@
 pub mod calibrate;
 pub mod convexity;
 pub mod intensity;
+#[cfg(feature = "reference")]
+pub mod reference;
 pub mod segment;
 
 pub use crate::frame::{FrameError, RgbView};
