@@ -366,6 +366,65 @@ proptest! {
     }
 }
 
+/// A ring around (`cx`, `cy`) (circle, diamond or square outline), maybe cut, maybe with a disc
+/// in its hole: the centroid in a hole, near many contour vertices, inside a nested blob.
+#[derive(Debug, Clone)]
+struct Ring {
+    size: (u32, u32),
+    center: (f64, f64),
+    kind: u8,
+    inner: f64,
+    thickness: f64,
+    cut: bool,
+    nested: bool,
+}
+
+impl Ring {
+    fn render(&self) -> RgbImage {
+        let (cx, cy) = self.center;
+        RgbImage::from_fn(self.size.0, self.size.1, |x, y| {
+            let (dx, dy) = (f64::from(x) - cx, f64::from(y) - cy);
+            let r = match self.kind {
+                0 => dx.hypot(dy),
+                1 => dx.abs() + dy.abs(),
+                _ => dx.abs().max(dy.abs()),
+            };
+            let band = r >= self.inner && r <= self.inner + self.thickness;
+            let cut = self.cut && dy.abs() <= 1.5 && dx < 0.0;
+            let nested = self.nested && r <= self.inner / 3.0;
+            Rgb(if (band && !cut) || nested {
+                [250, 250, 250]
+            } else {
+                [0, 0, 0]
+            })
+        })
+    }
+}
+
+fn ring() -> impl Strategy<Value = Ring> {
+    (
+        (30u32..200, 30u32..160),
+        (0.0..1.0f64, 0.0..1.0f64),
+        (0u8..3, 2.0..90.0f64, 1.0..8.0f64),
+        (any::<bool>(), any::<bool>()),
+    )
+        .prop_map(
+            |(size, (fx, fy), (kind, inner, thickness), (cut, nested))| {
+                // Centres on the quarter-pixel grid, so rays pass through contour vertices often.
+                let q = |v: f64, len: u32| (v * f64::from(len) * 4.0).round() / 4.0;
+                Ring {
+                    size,
+                    center: (q(fx, size.0), q(fy, size.1)),
+                    kind,
+                    inner,
+                    thickness,
+                    cut,
+                    nested,
+                }
+            },
+        )
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
@@ -378,6 +437,16 @@ proptest! {
         let quarter = f64::from(q) * 0.25;
         let c = Centroid::new((pool.center.0 + dx).round() + quarter, (pool.center.1 + dy).round() + quarter);
         check(&frame, params(sigma, max_distance), c)?;
+    }
+
+    #[test]
+    fn fast_path_equals_the_reference_on_rings_and_holes(
+        ring in ring(), (dx, dy) in (-3i32..4, -3i32..4), half in any::<bool>(),
+        max_distance in 0.0..60.0f64,
+    ) {
+        let shift = if half { 0.5 } else { 0.0 };
+        let c = Centroid::new(ring.center.0 + f64::from(dx) + shift, ring.center.1 + f64::from(dy));
+        check(&ring.render(), params(6.0, max_distance), c)?;
     }
 
     #[test]
@@ -445,6 +514,36 @@ fn blob_on_the_top_edge_beside_the_centroid() -> Result<(), TestCaseError> {
         prop_assert_eq!(want.is_some(), found);
         prop_assert_eq!(ours.map(|p| p.shape), want.map(|p| p.shape));
         check(&map.to_image(), params(8.0, max_distance), c)?;
+    }
+    Ok(())
+}
+
+#[test]
+fn equal_areas_go_to_the_nearer_blob_and_the_exact_max_distance_counts() -> Result<(), TestCaseError>
+{
+    // Two equal 5×5 squares, x 2..=6 and x 20..=24, rows 4..=8.
+    let frame = RgbImage::from_fn(30, 14, |x, y| {
+        let on = (4..9).contains(&y) && ((2..7).contains(&x) || (20..25).contains(&x));
+        Rgb(if on { [0, 0, 255] } else { [0, 0, 0] })
+    });
+    let cal = |x: f64| Calibration {
+        centroid: Centroid::new(x, 6.0),
+        baseline: 1.0,
+    };
+    // Centroid at x = 12: 6 px from the left square's edge, 8 from the right one's.
+    let p = params(5.0, 8.0);
+    let got = reference::analyze(&frame, &p, &cal(12.0))
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
+    prop_assert_eq!(got.shape.map(|s| s.distance), Some(6.0));
+    prop_assert!(got.contour.iter().all(|q| q.x <= 6));
+    check(&frame, p, cal(12.0).centroid)?;
+    // Exactly at max_distance (6 px to the left square): still a candidate; just below: none.
+    for (max_distance, found) in [(6.0, true), (5.999_999_999, false)] {
+        let p = params(5.0, max_distance);
+        let got = reference::analyze(&frame, &p, &cal(12.0))
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(got.pool_found(), found);
+        check(&frame, p, cal(12.0).centroid)?;
     }
     Ok(())
 }
