@@ -17,8 +17,9 @@
 //!
 //! `imageproc::contours::find_contours` gives the same contours (with a padded mask), but it
 //! allocates a whole-frame `i32` buffer per call and traces every border in the frame; the
-//! reusable [`FrameAnalyzer`](super::FrameAnalyzer) must not allocate per frame. The tests check
-//! this module against imageproc contour for contour.
+//! reusable [`FrameAnalyzer`](super::FrameAnalyzer) must not allocate per frame. `tests/reference.rs`
+//! checks this module contour for contour against `vision::reference` (feature `reference`),
+//! which is built on imageproc and geo.
 //!
 //! [`find_pool`] scans a whole segmented frame; [`PoolSearch`] selects the same pool straight from
 //! the RGB frame, tracing only the blobs that can be within reach of the centroid.
