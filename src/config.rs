@@ -402,6 +402,21 @@ mod tests {
         assert_eq!(p.control, ControlParams::default());
         assert_eq!(p.supervisor, SupervisorParams::default());
         assert!((c.path()?.length() - 0.07).abs() < 1e-12);
+        // Partial inner tables too: one cutoff, one weight, one reference.
+        let c = parse(
+            "[vision.thresholds]\nblue = 210\n[vision.weights]\nblue = 0.2\n\
+             [control.reference]\nconvexity = 0.9\n",
+        )?;
+        let p = c.session_params();
+        assert_eq!(
+            (p.vision.thresholds.red, p.vision.thresholds.blue),
+            (200, 210)
+        );
+        assert_eq!((p.vision.weights.green, p.vision.weights.blue), (0.04, 0.2));
+        assert_eq!(
+            (p.control.reference.convexity, p.control.reference.intensity),
+            (0.9, 0.25)
+        );
         Ok(())
     }
 

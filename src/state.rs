@@ -16,7 +16,7 @@ pub fn combustion_state(convexity: Option<f64>, intensity: f64, lambda: f64) -> 
 /// The desired pool features `c*`, `i*` and their weighting `λ` (paper §7: 0.95, 0.25, ½).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct StateReference {
     /// `c*`, desired pool convexity (paper: 0.95).
     pub convexity: f64,

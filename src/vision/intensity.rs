@@ -34,7 +34,7 @@ pub const WINDOW_SIGMAS: f64 = 6.0;
 /// Colour weights `w_R < w_G < w_B` (paper §5 C, eq. 2); black weighs 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ColorWeights {
     /// `w_R`, weight of a red pixel (paper: 0.01).
     pub red: f64,

@@ -10,7 +10,7 @@ use super::RgbView;
 /// value the project's experiments and reference checks use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Thresholds {
     /// Red cutoff (0–255).
     pub red: u8,
