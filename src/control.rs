@@ -25,7 +25,7 @@
 //! `v*` the controller ramps at `±a_max`.
 
 use crate::state::StateReference;
-use crate::validate::{finite, positive, unit_interval, InvalidParameter};
+use crate::validate::{finite, non_negative, positive, unit_interval, InvalidParameter};
 
 /// Why a control step or a controller could not be computed (paper §6 C).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -86,6 +86,73 @@ pub struct ControlParams {
     /// with `α` ∈ (0, 1]; `None` (the paper's controller, and the default) feeds `s` directly.
     /// Used by [`SpeedController`] only: [`control_step`] has no memory.
     pub filter: Option<f64>,
+    /// Which law [`SpeedController`] applies (issue 15): [`ControlLaw::Paper`], the default, is
+    /// the paper's §6 C law ([`control_step`]); [`ControlLaw::Settled`] the settling law of the
+    /// module docs ([`settled_step`]) with [`settled`](Self::settled). Absent from a rig file:
+    /// the paper's.
+    pub law: ControlLaw,
+    /// Parameters of [`ControlLaw::Settled`] (validated whichever law is chosen).
+    pub settled: SettledParams,
+}
+
+/// The speed control law (paper §6 C, issue 15).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ControlLaw {
+    /// The paper's law `v̇ = −k(s* − s)` within the limits ([`control_step`]).
+    #[default]
+    Paper,
+    /// Approach with the paper's law, then hold with a low-gain PI on the lagged plant
+    /// ([`settled_step`], module docs).
+    Settled,
+}
+
+impl ControlLaw {
+    /// `paper` or `settled`, as in a rig file (paper §6 C).
+    ///
+    /// ```
+    /// assert_eq!(oxycut::control::ControlLaw::Settled.name(), "settled");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            ControlLaw::Paper => "paper",
+            ControlLaw::Settled => "settled",
+        }
+    }
+}
+
+/// Parameters of [`ControlLaw::Settled`] (paper §6 C, issue 15); `Default` is the module docs'
+/// design for the simulator's measured plant (steepest slope |φ'| = 50 per m/s, dead time
+/// 1 s, lag 0.3 s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct SettledParams {
+    /// `k_i`, the hold phase's integral gain, m/s² per unit of state error (default 0.01:
+    /// SIMC, `K_c/τ`). Finite and > 0.
+    pub integral_gain: f64,
+    /// `k_p`, the hold phase's proportional gain, m/s per unit of state error (default 0.003:
+    /// SIMC, `τ/(K(τ_c + θ))`). Finite and ≥ 0.
+    pub proportional_gain: f64,
+    /// `τ_f`, time constant of the low-pass on `s`, s (default 0.1 s; 0: none). Finite, ≥ 0.
+    pub filter_time: f64,
+    /// `θ`, the plant's dead time, s (default 1.0 s, the longest measured): at the switch to
+    /// hold the speed backs off by `a_max·θ`, the speed gained while the state lagged. Finite
+    /// and ≥ 0.
+    pub dead_time: f64,
+}
+
+impl Default for SettledParams {
+    fn default() -> Self {
+        Self {
+            integral_gain: 0.01,
+            proportional_gain: 0.003,
+            filter_time: 0.1,
+            dead_time: 1.0,
+        }
+    }
 }
 
 impl Default for ControlParams {
@@ -96,6 +163,8 @@ impl Default for ControlParams {
             v_max: 0.02,
             a_max: 0.008,
             filter: None,
+            law: ControlLaw::Paper,
+            settled: SettledParams::default(),
         }
     }
 }
@@ -135,7 +204,8 @@ impl ControlParams {
     /// # Errors
     /// [`ControlError::InvalidParameter`] naming the first offending field: `gain`, `v_max`,
     /// `a_max`, `reference.convexity`, `reference.intensity`, `reference.lambda`, `reference`
-    /// (when `s*` itself overflows) or `filter`.
+    /// (when `s*` itself overflows), `filter`, `settled.integral_gain`,
+    /// `settled.proportional_gain`, `settled.filter_time` or `settled.dead_time`.
     pub fn validate(&self) -> Result<(), ControlError> {
         positive("gain", self.gain)?;
         positive("v_max", self.v_max)?;
@@ -155,6 +225,11 @@ impl ControlParams {
                 ));
             }
         }
+        let q = &self.settled;
+        positive("settled.integral_gain", q.integral_gain)?;
+        non_negative("settled.proportional_gain", q.proportional_gain)?;
+        non_negative("settled.filter_time", q.filter_time)?;
+        non_negative("settled.dead_time", q.dead_time)?;
         Ok(())
     }
 
@@ -232,6 +307,122 @@ pub fn control_step(
     Ok(law(v_prev, state, dt, params))
 }
 
+/// What [`settled_step`] keeps between frames (issue 15): the phase, the PI's integral and the
+/// low-passed state. `Default` is a new cut: approaching, nothing filtered yet.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SettledMemory {
+    /// `false` while approaching (the paper's law), `true` once the state has first reached
+    /// `s*` from the excess side while moving (the hold phase, PI).
+    pub holding: bool,
+    /// The PI's integral, m/s (the speed it holds at zero error); finite, in
+    /// [−`v_max`, 2·`v_max`].
+    pub integral: f64,
+    /// `ŝ`, the low-passed state, or `None` before the first frame.
+    pub smoothed: Option<f64>,
+}
+
+/// The largest state error the settled law acts on: states are in [0, 1], and bounding `e`
+/// keeps every product finite.
+const MAX_ERROR: f64 = 1e3;
+
+/// One step of the settling law (issue 15; paper §6 C's limits), a pure function of the
+/// previous speed, the measured state, the time step and the memory; see the module docs.
+///
+/// Approach (`!holding`): the paper's law on `ŝ`. When `ŝ ≤ s*` first happens with
+/// `v_prev > 0` and `dt > 0`, hold starts with the integral at `v − a_max·θ`. Hold: with
+/// `e = s* − ŝ`, `I' = I − k_i·e·dt`, `v_d = I' − k_p·e`,
+/// `a = clamp((v_d − v_prev)/dt, −a_max, a_max)`, `v = clamp(v_prev + a·dt, 0, v_max)`; when a
+/// limit acts the integral tracks the applied speed (`I = v + k_p·e`, anti-windup). With
+/// `dt = 0` the speed and integral are unchanged.
+///
+/// ```
+/// use oxycut::control::{settled_step, ControlParams, ControlLaw, SettledMemory};
+/// let p = ControlParams { law: ControlLaw::Settled, ..ControlParams::default() };
+/// // Approaching, excess combustion: the paper's a_max.
+/// let (c, m) = settled_step(0.01, 0.9, 0.5, SettledMemory::default(), &p)?;
+/// assert_eq!(c.acceleration, 0.008);
+/// assert!(!m.holding);
+/// # Ok::<(), oxycut::control::ControlError>(())
+/// ```
+///
+/// # Errors
+/// As [`control_step`].
+pub fn settled_step(
+    v_prev: f64,
+    state: f64,
+    dt: f64,
+    memory: SettledMemory,
+    params: &ControlParams,
+) -> Result<(Command, SettledMemory), ControlError> {
+    params.validate()?;
+    finite_input("v_prev", v_prev)?;
+    finite_input("state", state)?;
+    if finite_input("dt", dt)? < 0.0 {
+        return Err(ControlError::NegativeDt { dt });
+    }
+    Ok(settled_law(v_prev, state, dt, memory, params))
+}
+
+/// [`settled_step`] on finite inputs, `dt ≥ 0`, valid parameters.
+fn settled_law(
+    v_prev: f64,
+    state: f64,
+    dt: f64,
+    memory: SettledMemory,
+    params: &ControlParams,
+) -> (Command, SettledMemory) {
+    let q = &params.settled;
+    let v_prev = v_prev.clamp(0.0, params.v_max);
+    // α = dt/(τ_f + dt) ∈ [0, 1] (1 without a filter); the convex form cannot overflow.
+    let smoothed = match memory.smoothed {
+        Some(previous) if q.filter_time > 0.0 => {
+            let alpha = dt / (q.filter_time + dt);
+            let alpha = if alpha.is_finite() { alpha } else { 1.0 };
+            (1.0 - alpha) * previous + alpha * state
+        }
+        _ => state,
+    };
+    let error = (params.desired_state() - smoothed).clamp(-MAX_ERROR, MAX_ERROR);
+    let bound = |i: f64| i.clamp(-params.v_max, 2.0 * params.v_max);
+    let mut next = SettledMemory {
+        smoothed: Some(smoothed),
+        ..memory
+    };
+    if !memory.holding {
+        let command = law(v_prev, smoothed, dt, params);
+        if error >= 0.0 && v_prev > 0.0 && dt > 0.0 {
+            next.holding = true;
+            next.integral = bound(command.velocity - params.a_max * q.dead_time);
+        }
+        return (command, next);
+    }
+    if dt <= 0.0 {
+        let acceleration = (-q.integral_gain * error).clamp(-params.a_max, params.a_max);
+        let command = Command {
+            velocity: v_prev + 0.0,
+            acceleration: acceleration + 0.0,
+        };
+        return (command, next);
+    }
+    // Both terms of v_d have the sign of −e, so an overflow gives ±∞, never NaN.
+    let integral = memory.integral - q.integral_gain * error * dt;
+    let desired = integral - q.proportional_gain * error;
+    let acceleration = ((desired - v_prev) / dt).clamp(-params.a_max, params.a_max);
+    let velocity = (v_prev + acceleration * dt).clamp(0.0, params.v_max);
+    next.integral = if velocity == desired {
+        bound(integral)
+    } else {
+        bound(velocity + q.proportional_gain * error)
+    };
+    (
+        Command {
+            velocity: velocity + 0.0,
+            acceleration: acceleration + 0.0,
+        },
+        next,
+    )
+}
+
 /// The speed controller of paper §6 C, keeping the commanded speed and the previous frame
 /// timestamp between frames. Time enters only as the frame timestamps given to
 /// [`update`](Self::update).
@@ -257,6 +448,7 @@ pub struct SpeedController {
     velocity: f64,
     previous_time: Option<f64>,
     filtered: Option<f64>,
+    settled: SettledMemory,
 }
 
 impl SpeedController {
@@ -278,6 +470,7 @@ impl SpeedController {
             velocity: 0.0,
             previous_time: None,
             filtered: None,
+            settled: SettledMemory::default(),
         })
     }
 
@@ -335,6 +528,18 @@ impl SpeedController {
         self.filtered
     }
 
+    /// The settled law's memory (issue 15; default, unused, with [`ControlLaw::Paper`]).
+    ///
+    /// ```
+    /// use oxycut::control::{ControlParams, SpeedController};
+    /// let ctl = SpeedController::new(ControlParams::default())?;
+    /// assert!(!ctl.settled_memory().holding);
+    /// # Ok::<(), oxycut::control::ControlError>(())
+    /// ```
+    pub fn settled_memory(&self) -> SettledMemory {
+        self.settled
+    }
+
     /// Back to rest: `v = 0`, no previous timestamp, no filter memory (paper §4: a new cut).
     ///
     /// ```
@@ -350,6 +555,7 @@ impl SpeedController {
         self.velocity = 0.0;
         self.previous_time = None;
         self.filtered = None;
+        self.settled = SettledMemory::default();
     }
 
     /// Sets the timestamp, s, that the next update integrates from (paper §4: control starts on
@@ -411,7 +617,15 @@ impl SpeedController {
             }
             _ => state,
         };
-        let command = law(self.velocity, filtered, dt, &self.params);
+        let command = match self.params.law {
+            ControlLaw::Paper => law(self.velocity, filtered, dt, &self.params),
+            ControlLaw::Settled => {
+                let (command, memory) =
+                    settled_law(self.velocity, filtered, dt, self.settled, &self.params);
+                self.settled = memory;
+                command
+            }
+        };
         self.velocity = command.velocity;
         self.previous_time = Some(t);
         if self.params.filter.is_some() {
@@ -963,18 +1177,34 @@ mod proptests {
             any_f64(),
             any_f64(),
             proptest::option::of(any_f64()),
+            (any::<bool>(), any_f64(), any_f64(), any_f64(), any_f64()),
         )
-            .prop_map(|(gain, c, i, lambda, v_max, a_max, filter)| ControlParams {
-                gain,
-                reference: StateReference {
-                    convexity: c,
-                    intensity: i,
-                    lambda,
+            .prop_map(
+                |(gain, c, i, lambda, v_max, a_max, filter, (settled_law, ki, kp, tf, dead))| {
+                    ControlParams {
+                        gain,
+                        reference: StateReference {
+                            convexity: c,
+                            intensity: i,
+                            lambda,
+                        },
+                        v_max,
+                        a_max,
+                        filter,
+                        law: if settled_law {
+                            ControlLaw::Settled
+                        } else {
+                            ControlLaw::Paper
+                        },
+                        settled: SettledParams {
+                            integral_gain: ki,
+                            proportional_gain: kp,
+                            filter_time: tf,
+                            dead_time: dead,
+                        },
+                    }
                 },
-                v_max,
-                a_max,
-                filter,
-            })
+            )
     }
 
     fn within_limits(c: &Command, p: &ControlParams) -> bool {
@@ -1023,7 +1253,7 @@ mod proptests {
             p in any_params(),
             frames in proptest::collection::vec((any_f64(), any_f64()), 1..40)
         ) {
-            let d = ControlParams { filter: Some(0.3), ..ControlParams::default() };
+            let d = ControlParams { filter: Some(0.3), law: ControlLaw::Settled, ..ControlParams::default() };
             let p = if p.validate().is_ok() { p } else { d };
             let mut ctl = SpeedController::new(p).map_err(|e| TestCaseError::fail(e.to_string()))?;
             for (s, t) in frames {

@@ -7,7 +7,7 @@ use common::invariants::{check_features, Checker, Limits};
 use image::{Rgb, RgbImage};
 use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
-use oxycut::control::ControlParams;
+use oxycut::control::{ControlLaw, ControlParams, SettledParams};
 use oxycut::hardware::{ErrorKind, Frame};
 use oxycut::path::CutPath;
 use oxycut::session::{
@@ -123,9 +123,10 @@ fn control_params() -> impl Strategy<Value = ControlParams> {
         prop_oneof![Just(0.008), 1e-4..1.0f64],
         (0.0..1.0f64, 0.0..1.0f64, 0.0..=1.0f64),
         prop_oneof![Just(None), (0.01..=1.0f64).prop_map(Some)],
+        settled_params(),
     )
         .prop_map(
-            |(gain, v_max, a_max, (c, i, lambda), filter)| ControlParams {
+            |(gain, v_max, a_max, (c, i, lambda), filter, (law, settled))| ControlParams {
                 gain,
                 reference: StateReference {
                     convexity: c,
@@ -135,8 +136,33 @@ fn control_params() -> impl Strategy<Value = ControlParams> {
                 v_max,
                 a_max,
                 filter,
+                law,
+                settled,
             },
         )
+}
+
+/// Either law (issue 15), the settled one with valid parameters around and away from its
+/// defaults: every property below holds for both exactly as for the paper's.
+fn settled_params() -> impl Strategy<Value = (ControlLaw, SettledParams)> {
+    (
+        prop_oneof![Just(ControlLaw::Paper), Just(ControlLaw::Settled)],
+        prop_oneof![Just(0.01), 1e-6..10.0f64],
+        prop_oneof![Just(0.003), 0.0..1.0f64],
+        prop_oneof![Just(0.1), 0.0..5.0f64],
+        prop_oneof![Just(1.0), 0.0..5.0f64],
+    )
+        .prop_map(|(law, ki, kp, tf, dead)| {
+            (
+                law,
+                SettledParams {
+                    integral_gain: ki,
+                    proportional_gain: kp,
+                    filter_time: tf,
+                    dead_time: dead,
+                },
+            )
+        })
 }
 
 /// Valid supervisor limits, tight and loose.
@@ -246,7 +272,7 @@ proptest! {
             calibration: CalibrationParams { frames: 2, max_spread: 2.0 },
             conditioning: Conditioning::Frames(2),
             control: ControlParams {
-                gain, v_max, a_max, filter,
+                gain, v_max, a_max, filter, law: ControlLaw::Settled, settled: SettledParams::default(),
                 reference: StateReference { convexity: reference.0, intensity: reference.1, lambda: reference.2 },
             },
             supervisor: SupervisorParams {

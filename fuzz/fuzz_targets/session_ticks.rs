@@ -17,7 +17,7 @@ use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
 use oxycut::hardware::{ErrorKind, Frame};
 use oxycut::path::CutPath;
-use oxycut::control::ControlParams;
+use oxycut::control::{ControlLaw, ControlParams, SettledParams};
 use oxycut::session::{Conditioning, CuttingSession, OpenLoop, SessionParams, SupervisorParams};
 use oxycut::state::StateReference;
 use oxycut::synthetic::{flame_frame, SyntheticPool};
@@ -52,6 +52,17 @@ fn control(u: &mut Input) -> ControlParams {
         v_max: u.f64_near(0.02),
         a_max: u.f64_near(0.008),
         filter: (u.u8() % 4 == 0).then(|| u.f64_near(0.5)),
+        law: if u.u8() % 2 == 0 {
+            ControlLaw::Paper
+        } else {
+            ControlLaw::Settled
+        },
+        settled: SettledParams {
+            integral_gain: u.f64_near(0.01),
+            proportional_gain: u.f64_near(0.003),
+            filter_time: u.f64_near(0.1),
+            dead_time: u.f64_near(1.0),
+        },
     }
 }
 

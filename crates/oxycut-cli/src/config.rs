@@ -46,6 +46,11 @@ const SECTIONS: &[(&str, &str)] = &[
         "Speed controller v' = -k(s* - s) (§6 C; the values of §7, SI units).",
     ),
     (
+        "control.settled",
+        "The settling law (issue 15): approach with the paper's law, then hold with a PI on the \
+         lagged plant; used when law = \"settled\".",
+    ),
+    (
         "control.reference",
         "Desired pool features, s* = λc* + (1-λ)i* (§6 B, §7).",
     ),
@@ -80,6 +85,11 @@ pub const DOCS: &[(&str, &str)] = &[
     ("control.v_max", "v_max, largest commanded speed, m/s (§7: 2 cm/s); > 0"),
     ("control.a_max", "largest commanded acceleration, m/s² (§7: 0.8 cm/s²); > 0"),
     ("control.filter", "optional smoothing α of the measured state, in (0, 1]; absent: none, the paper's controller"),
+    ("control.law", "\"paper\" (§6 C, the default) or \"settled\" (approach, then PI hold: issue 15)"),
+    ("control.settled.integral_gain", "k_i, hold phase integral gain, m/s² per unit of state error; > 0"),
+    ("control.settled.proportional_gain", "k_p, hold phase proportional gain, m/s per unit of state error; ≥ 0"),
+    ("control.settled.filter_time", "time constant of the low-pass on s, s; ≥ 0 (0: none)"),
+    ("control.settled.dead_time", "the plant's dead time θ, s: at the switch to hold the speed backs off by a_max·θ; ≥ 0"),
     ("control.reference.convexity", "c*, desired pool convexity (§6 B, §7); finite"),
     ("control.reference.intensity", "i*, desired normalised pool intensity (§6 B, §7); finite"),
     ("control.reference.lambda", "λ of s* (§5 D, §7); in [0, 1]"),

@@ -24,6 +24,7 @@ use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use oxycut::control::ControlLaw;
 use oxycut::session::Phase;
 use oxycut::telemetry::{CsvTelemetry, Sample, TelemetrySink};
 use oxycut_sim::experiment::{
@@ -49,6 +50,13 @@ pub struct Args {
     /// Seed of the camera's noise, sparks and slag (the physics has no randomness).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// The control law of the controlled runs: `paper` (§6 C) or `settled` (issue 15), or
+    /// `both` (the controlled runs of each law; the settled ones named `settled`).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "settled", "both"])]
+    law: String,
+    /// Camera frame rate, frames/s (the simulator's default: 30).
+    #[arg(long)]
+    fps: Option<f64>,
 }
 
 /// Runs `oxycut experiment`.
@@ -65,10 +73,21 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
         ExperimentParams::default()
     };
     params.rig.seed = args.seed;
+    if let Some(fps) = args.fps {
+        params.rig.fps = fps;
+    }
+    if args.law == "settled" {
+        params.session.control.law = ControlLaw::Settled;
+    }
     let start = Instant::now();
+    let modes: &[Mode] = if args.law == "both" {
+        &[Mode::Slow, Mode::Fast, Mode::Controlled, Mode::Settled]
+    } else {
+        &Mode::ALL
+    };
     let jobs: Vec<(f64, Mode)> = THICKNESSES_IN
         .iter()
-        .flat_map(|&d| Mode::ALL.iter().map(move |&m| (d, m)))
+        .flat_map(|&d| modes.iter().map(move |&m| (d, m)))
         .collect();
     let runs = progress::Runs::new(progress);
     let bars: Vec<_> = jobs
@@ -143,16 +162,13 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
     let control = &params.session.control;
     for r in results
         .iter()
-        .filter(|r| r.summary.mode == Mode::Controlled)
+        .filter(|r| matches!(r.summary.mode, Mode::Controlled | Mode::Settled))
     {
-        plot_controlled(
-            &args
-                .out
-                .join(format!("plots_{}.png", r.summary.thickness_in)),
-            r,
-            control.v_max,
-            control.a_max,
-        )?;
+        let name = match r.summary.mode {
+            Mode::Settled => format!("plots_settled_{}.png", r.summary.thickness_in),
+            _ => format!("plots_{}.png", r.summary.thickness_in),
+        };
+        plot_controlled(&args.out.join(name), r, control.v_max, control.a_max)?;
     }
     plot_cuts(
         &args.out.join("cuts.png"),

@@ -16,8 +16,9 @@ use crate::{
     SimError,
 };
 use oxycut::{
+    control::ControlLaw,
     path::CutPath,
-    session::{Conditioning, CuttingSession, Phase, SessionParams, StopReason},
+    session::{Conditioning, CuttingSession, OpenLoop, Phase, SessionParams, StopReason},
     telemetry::{Sample, TelemetryError, TelemetrySink},
 };
 
@@ -26,7 +27,11 @@ pub const THICKNESSES_IN: [f64; 3] = [0.25, 0.375, 0.5];
 
 /// The header of `summary.csv`.
 pub const SUMMARY_HEADER: &str =
-    "thickness_in,mode,success_ratio,mean_speed,cut_time,preheat_detected,ignition_reached";
+    "thickness_in,mode,success_ratio,mean_speed,cut_time,preheat_detected,ignition_reached,\
+settle_time,speed_cv,a_saturated,kerf_width_cv";
+
+/// The part of the cut the steadiness measures skip (issue 15), s: the first 2 s of cutting.
+pub const STEADY_AFTER: f64 = 2.0;
 
 /// How the torch speed is set during control (paper §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -35,8 +40,12 @@ pub enum Mode {
     Slow,
     /// Constant 3.2 cm/s.
     Fast,
-    /// The vision controller (§6) with `SessionParams::default().control`.
+    /// The vision controller (§6) with the experiment's `session.control` (the paper's law
+    /// by default).
     Controlled,
+    /// The vision controller with [`ControlLaw::Settled`] (issue 15), the rest of
+    /// `session.control` as given.
+    Settled,
 }
 
 impl Mode {
@@ -49,6 +58,7 @@ impl Mode {
             Mode::Slow => "slow",
             Mode::Fast => "fast",
             Mode::Controlled => "controlled",
+            Mode::Settled => "settled",
         }
     }
 
@@ -57,7 +67,7 @@ impl Mode {
         match self {
             Mode::Slow => Some(0.002),
             Mode::Fast => Some(0.032),
-            Mode::Controlled => None,
+            Mode::Controlled | Mode::Settled => None,
         }
     }
 }
@@ -129,6 +139,15 @@ pub struct RunSummary {
     pub sealed_ratio: f64,
     /// Why the session stopped.
     pub stop: String,
+    /// Time from the start of cutting until the commanded speed stays within ±10 % of its
+    /// final mean (the mean over the last half of the control phase), s.
+    pub settle_time: f64,
+    /// Std / mean of the commanded speed after the first [`STEADY_AFTER`] s of cutting.
+    pub speed_cv: f64,
+    /// Fraction of control ticks after the first [`STEADY_AFTER`] s with |a| = a_max.
+    pub a_saturated: f64,
+    /// Std / mean of the through-kerf width along the path.
+    pub kerf_width_cv: f64,
 }
 
 impl RunSummary {
@@ -136,14 +155,18 @@ impl RunSummary {
     pub fn csv_row(&self) -> String {
         let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.3}"));
         format!(
-            "{},{},{:.3},{:.5},{:.3},{},{}",
+            "{},{},{:.3},{:.5},{:.3},{},{},{:.3},{:.4},{:.3},{:.4}",
             self.thickness_in,
             self.mode.name(),
             self.success_ratio,
             self.mean_speed,
             self.cut_time,
             opt(self.preheat_detected),
-            opt(self.ignition_reached)
+            opt(self.ignition_reached),
+            self.settle_time,
+            self.speed_cv,
+            self.a_saturated,
+            self.kerf_width_cv
         )
     }
 }
@@ -196,6 +219,42 @@ pub fn run_cut_with_progress(
     params: &ExperimentParams,
     on_progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, SimError> {
+    run_with(
+        thickness_in,
+        mode,
+        mode.constant_speed().map(OpenLoop::step),
+        params,
+        on_progress,
+    )
+}
+
+/// A cut like [`run_cut`] whose control phase moves open loop (paper §7's constant-speed cuts,
+/// at any speed or ramp): for measuring the plant, the pool's response to the speed (§6 B).
+/// The summary's mode is [`Mode::Controlled`] only in name; the speed is `open_loop`'s.
+///
+/// # Errors
+/// As [`run_cut`], and [`SimError::Session`] for an invalid `open_loop`.
+pub fn run_cut_open_loop(
+    thickness_in: f64,
+    open_loop: OpenLoop,
+    params: &ExperimentParams,
+) -> Result<RunResult, SimError> {
+    run_with(
+        thickness_in,
+        Mode::Controlled,
+        Some(open_loop),
+        params,
+        &mut |_| {},
+    )
+}
+
+fn run_with(
+    thickness_in: f64,
+    mode: Mode,
+    open_loop: Option<OpenLoop>,
+    params: &ExperimentParams,
+    on_progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, SimError> {
     let rig_params = SimRigParams {
         plate: PlateParams {
             thickness: crate::positive("thickness_in", thickness_in)? * 0.0254,
@@ -212,11 +271,15 @@ pub fn run_cut_with_progress(
     let mut torch = rig.torch();
     let path = CutPath::straight(Point3::origin(), Point3::new(params.path_length, 0.0, 0.0))
         .map_err(|e| SimError::Session(e.to_string()))?;
+    let mut session_params = params.session;
+    if mode == Mode::Settled {
+        session_params.control.law = ControlLaw::Settled;
+    }
     let mut session =
-        CuttingSession::new(params.session, path).map_err(|e| SimError::Session(e.to_string()))?;
-    if let Some(v) = mode.constant_speed() {
+        CuttingSession::new(session_params, path).map_err(|e| SimError::Session(e.to_string()))?;
+    if let Some(o) = open_loop {
         session = session
-            .with_constant_speed(v)
+            .with_open_loop(o)
             .map_err(|e| SimError::Session(e.to_string()))?;
     }
     let mut samples: Vec<Sample> = Vec::new();
@@ -246,6 +309,8 @@ pub fn run_cut_with_progress(
     } else {
         0.0
     };
+    let a_max = params.session.control.a_max;
+    let (settle_time, speed_cv, a_saturated) = steadiness(&control, a_max);
     let outcome = rig.finish()?;
     let (nx, ny, _) = rig.plate().dims();
     let h = rig.plate().params().cell;
@@ -270,6 +335,10 @@ pub fn run_cut_with_progress(
             kerf_width: outcome.mean_width(),
             sealed_ratio: outcome.sealed_ratio(),
             stop,
+            settle_time,
+            speed_cv,
+            a_saturated,
+            kerf_width_cv: outcome.width_cv(),
         },
         samples,
         through: rig.through_map(),
@@ -277,6 +346,41 @@ pub fn run_cut_with_progress(
         grid: (nx, ny),
         path_columns,
     })
+}
+
+/// `(settle_time, speed_cv, a_saturated)` of the control phase (see [`RunSummary`]).
+fn steadiness(control: &[&Sample], a_max: f64) -> (f64, f64, f64) {
+    let Some(t0) = control.first().map(|s| s.t) else {
+        return (0.0, 0.0, 0.0);
+    };
+    let half = &control[control.len() / 2..];
+    let final_mean = half.iter().map(|s| s.velocity).sum::<f64>() / half.len().max(1) as f64;
+    let settle_time = control
+        .iter()
+        .rev()
+        .find(|s| (s.velocity - final_mean).abs() > 0.1 * final_mean)
+        .map_or(0.0, |s| s.t - t0);
+    let steady: Vec<&&Sample> = control
+        .iter()
+        .filter(|s| s.t - t0 >= STEADY_AFTER)
+        .collect();
+    let n = steady.len().max(1) as f64;
+    let mean = steady.iter().map(|s| s.velocity).sum::<f64>() / n;
+    let var = steady
+        .iter()
+        .map(|s| (s.velocity - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    let speed_cv = if mean > 0.0 { var.sqrt() / mean } else { 0.0 };
+    let saturated = steady
+        .iter()
+        .filter(|s| {
+            s.acceleration
+                .is_some_and(|a| a.abs() >= a_max * (1.0 - 1e-9))
+        })
+        .count() as f64
+        / n;
+    (settle_time, speed_cv, saturated)
 }
 
 /// Records the samples and reports the position along the path.

@@ -212,6 +212,22 @@ impl CutOutcome {
         }
     }
 
+    /// Std / mean of the through-kerf width over the stations that are cut (0 if none).
+    pub fn width_cv(&self) -> f64 {
+        let mean = self.mean_width();
+        let cut: Vec<f64> = self
+            .stations
+            .iter()
+            .filter(|s| s.through)
+            .map(|s| s.width)
+            .collect();
+        if cut.is_empty() || mean <= 0.0 {
+            return 0.0;
+        }
+        let var = cut.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / cut.len() as f64;
+        var.sqrt() / mean
+    }
+
     /// Fraction of the path re-sealed by frozen melt.
     pub fn sealed_ratio(&self) -> f64 {
         if self.stations.is_empty() {
