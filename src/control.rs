@@ -23,6 +23,51 @@
 //! the paper's `k = 2 m/s²` at 30 fps, `g < 2` means `|φ'(v*)| < 30` state units per m/s. The
 //! acceleration saturates whenever `|e| > a_max/k` (0.004 with the paper's values), so far from
 //! `v*` the controller ramps at `±a_max`.
+//!
+//! # The settling law ([`ControlLaw::Settled`], issue 15)
+//!
+//! **The plant, measured** (`cargo run --release -p oxycut-sim --example plant_step`, the
+//! simulator through the real session, quick 40 mm path, seed 1, 30 fps, steps from rest to a
+//! constant speed): the steady state `s̄` is nearly flat away from a knee and steep across it —
+//! 0.25 in: 0.645 / 0.613 / 0.651 / 0.602 / 0.589 at 0.4 / 0.7 / 1.0 / 1.3 / 1.6 cm/s (slopes
+//! −4.5…−16 per m/s); 0.375 in: 0.632 / 0.653 / 0.623 / 0.512 / 0.456 (−37 across the knee at
+//! 1.0–1.3 cm/s); 0.5 in: 0.675 / 0.639 / 0.488 / 0.457 / 0.439 (−50 across 0.7–1.0 cm/s).
+//! Its response to a speed step is late: dead time (10 % of the change) 0.5–1.5 s, 63 % rise
+//! 1.0–1.8 s, so a dead time `θ ≈ 1 s` plus a lag `τ ≈ 0.3 s`; the state's frame-to-frame
+//! noise is 0.001–0.007 (std). The paper's law is an integrator `v̇ = k(s − s*)` with loop
+//! gain `k·|φ'|` = 10–100 s⁻¹, two orders above what a 1 s dead time allows: in the linear
+//! analysis below its gain margin is −18 to −38 dB, so the loop is a relay at ±`a_max`
+//! (period ≈ 4θ, speed swing ≈ ±`a_max·θ`), which is what the simulator shows.
+//!
+//! **The law.** Approach: the paper's law (ramping at `a_max` from rest while the combustion is
+//! in excess) on `ŝ`, the state low-passed with time constant `τ_f`. The first frame with
+//! `ŝ ≤ s*` while moving switches to hold, with the PI's integral set to `v − a_max·θ` (what
+//! the speed was when the state now seen was caused). Hold: a PI on the state error,
+//! `v_d = I − k_p·e`, `İ = −k_i·e`, followed at most at `a_max` (and within [0, `v_max`]),
+//! the integral tracking the applied speed whenever a limit acts (anti-windup).
+//!
+//! **Design.** Plant `P(s) = K·e^(−θs)/(1 + τs)` from speed to state, `K = |φ'|`. SIMC tuning
+//! for the steepest measured slope `K = 50`, with the closed-loop time constant `τ_c = θ`:
+//! `k_p = τ/(K(τ_c + θ)) = 0.003 m/s`, `k_i = k_p/τ = 0.01 m/s²` per unit of state error,
+//! `τ_f = 0.1 s`. **Discrete-time margins** (the frame delay, a zero-order hold, the filter
+//! and `θ` rounded to frames; the test `settled_margins_over_slopes_and_frame_rates`
+//! recomputes them):
+//!
+//! ```text
+//!            K = |φ'| [per m/s]     5       15       50      100
+//! θ = 1.0 s  crossover [rad/s]     0.05     0.15     0.50     1.0
+//!            phase margin          87°      81°      58°      27°
+//!            gain margin [dB]      29       20       9.1      3.1
+//! θ = 1.5 s  phase / gain margin   85°/26   76°/16   44°/5.9  unstable
+//! θ = 0.5 s  phase / gain margin   88°/35   85°/25   73°/14.5 56°/8.5
+//! ```
+//!
+//! The same within ±0.6 dB and ±2° at 15, 30 and 60 fps (the loop's bandwidth, ≤ 1 rad/s, is
+//! far below every frame rate; the dead time dominates). The closed-loop poles are those of a
+//! damped loop with a dominant real pole near `−K·k_i` rad/s (0.05–0.5 rad/s, a time constant of
+//! 2–20 s on the flat parts of `φ`, 2 s at the knee where `s*` sits on the thick plates). Limits
+//! of the design: it is slow to follow a change of `φ` away from the knee, and it needs
+//! `K·θ` below ≈ 100 per m/s·s (slope 100 at θ = 1 s is at 3 dB margin).
 
 use crate::state::StateReference;
 use crate::validate::{finite, non_negative, positive, unit_interval, InvalidParameter};
@@ -1143,6 +1188,234 @@ mod tests {
         let (dv, ds) = run.worst_after(v_star / p.a_max + 1.0, v_star, 0.6);
         println!("filtered exponential: max |v − v*| = {dv:.3e} m/s, max |e| = {ds:.3e}");
         assert!(dv <= p.a_max / FPS && ds <= 0.01, "{dv} {ds}");
+        Ok(())
+    }
+
+    // ---- The settling law on lagged plants (issue 15) ----
+
+    /// Tiny complex arithmetic for the frequency responses below.
+    #[derive(Clone, Copy)]
+    struct Cx(f64, f64);
+
+    impl Cx {
+        fn mul(self, o: Cx) -> Cx {
+            Cx(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+        }
+        fn div(self, o: Cx) -> Cx {
+            let d = o.0 * o.0 + o.1 * o.1;
+            Cx(
+                (self.0 * o.0 + self.1 * o.1) / d,
+                (self.1 * o.0 - self.0 * o.1) / d,
+            )
+        }
+        fn add(self, o: Cx) -> Cx {
+            Cx(self.0 + o.0, self.1 + o.1)
+        }
+        fn scale(self, k: f64) -> Cx {
+            Cx(self.0 * k, self.1 * k)
+        }
+        fn abs(self) -> f64 {
+            self.0.hypot(self.1)
+        }
+        fn arg(self) -> f64 {
+            self.1.atan2(self.0)
+        }
+    }
+
+    /// Plant lag τ, s (module docs).
+    const LAG: f64 = 0.3;
+
+    /// Loop transfer `L(e^{jωdt})` of the hold phase on `K·z^{−N}·(1−β)z⁻¹/(1 − βz⁻¹)` with the
+    /// frame delay, the PI and the filter; `paper` for the paper's `k·dt/(1 − z⁻¹)` instead.
+    fn loop_response(w: f64, k: f64, dt: f64, theta: f64, paper: bool) -> Cx {
+        let q = SettledParams::default();
+        let one = Cx(1.0, 0.0);
+        let zi = Cx((w * dt).cos(), -(w * dt).sin());
+        let integ = one.div(one.add(zi.scale(-1.0)));
+        let c = if paper {
+            integ.scale(2.0 * dt)
+        } else {
+            Cx(q.proportional_gain, 0.0).add(integ.scale(q.integral_gain * dt))
+        };
+        let a = dt / (q.filter_time + dt);
+        let f = if paper {
+            one
+        } else {
+            Cx(a, 0.0).div(one.add(zi.scale(-(1.0 - a))))
+        };
+        let b = (-dt / LAG).exp();
+        let g = zi.scale(1.0 - b).div(one.add(zi.scale(-b)));
+        let mut l = c.mul(f).mul(g).mul(zi).scale(k);
+        for _ in 0..(theta / dt).round() as usize {
+            l = l.mul(zi);
+        }
+        l
+    }
+
+    /// (phase margin °, gain margin dB) from a fine frequency sweep with the phase unwrapped.
+    fn margins(k: f64, dt: f64, theta: f64, paper: bool) -> (f64, f64) {
+        let n = 200_000;
+        let (mut pm, mut gm) = (f64::NAN, f64::NAN);
+        let (mut last, mut unwrapped) = (0.0, 0.0);
+        for j in 1..=n {
+            let w = std::f64::consts::PI / dt * j as f64 / n as f64;
+            let l = loop_response(w, k, dt, theta, paper);
+            let mut d = l.arg() - last;
+            while d > std::f64::consts::PI {
+                d -= 2.0 * std::f64::consts::PI;
+            }
+            while d < -std::f64::consts::PI {
+                d += 2.0 * std::f64::consts::PI;
+            }
+            unwrapped = if j == 1 { l.arg() } else { unwrapped + d };
+            last = l.arg();
+            if pm.is_nan() && l.abs() < 1.0 {
+                pm = 180.0 + unwrapped.to_degrees();
+            }
+            if gm.is_nan() && unwrapped < -std::f64::consts::PI {
+                gm = -20.0 * l.abs().log10();
+            }
+        }
+        (pm, gm)
+    }
+
+    #[test]
+    fn settled_margins_over_slopes_and_frame_rates() {
+        for fps in [15.0, 30.0, 60.0] {
+            let dt = 1.0 / fps;
+            for k in [5.0, 15.0, 50.0] {
+                for theta in [0.5, 1.0] {
+                    let (pm, gm) = margins(k, dt, theta, false);
+                    println!("{fps} fps, |φ'| {k}, θ {theta}: PM {pm:.0}°, GM {gm:.1} dB");
+                    assert!(pm >= 55.0 && gm >= 8.0, "{fps} {k} {theta}: {pm} {gm}");
+                }
+            }
+            // The worst measured case, the steepest slope with the longest dead time.
+            let (pm, gm) = margins(50.0, dt, 1.5, false);
+            assert!(pm >= 40.0 && gm >= 5.0, "{pm} {gm}");
+            // The paper's law on the same plant: negative gain margin, hence the relay.
+            let (_, gm) = margins(5.0, dt, 1.0, true);
+            assert!(gm < -15.0, "paper: {gm}");
+        }
+    }
+
+    /// Closes the loop on `φ` with the lag: s = φ(x) + noise, x the speed delayed by `theta`
+    /// and low-passed with [`LAG`]. Returns (t, v, a) per frame.
+    fn simulate_lagged(
+        phi: &dyn Fn(f64) -> f64,
+        params: ControlParams,
+        fps: f64,
+        theta: f64,
+        seconds: f64,
+    ) -> Result<Vec<(f64, f64, f64)>, ControlError> {
+        let mut ctl = SpeedController::new(params)?;
+        let mut rng = Noise(0x9E37_79B9_7F4A_7C15);
+        let dt = 1.0 / fps;
+        let delay = (theta / dt).round() as usize;
+        let mut history = std::collections::VecDeque::from(vec![0.0; delay + 1]);
+        let b = (-dt / LAG).exp();
+        let mut x = 0.0;
+        let mut out = Vec::new();
+        for j in 0..=(seconds * fps) as usize {
+            let t = j as f64 * dt;
+            let c = ctl.update(phi(x) + NOISE * rng.next(), t)?;
+            history.push_back(c.velocity);
+            let delayed = history.pop_front().unwrap_or(0.0);
+            x = b * x + (1.0 - b) * delayed;
+            out.push((t, c.velocity, c.acceleration));
+        }
+        Ok(out)
+    }
+
+    #[test]
+    fn settled_law_settles_on_lagged_plants_where_the_paper_relays() -> Result<(), ControlError> {
+        let (v_star, l) = (0.008, 0.03);
+        let exponential = move |v: f64| 0.6 * (-(v - v_star) / l).exp();
+        let (v_r, b) = (0.012, 0.02);
+        let a = 0.6 * (1.0 + v_r / b);
+        let rational = move |v: f64| a / (1.0 + v / b);
+        let plants: [(&str, &dyn Fn(f64) -> f64, f64); 3] = [
+            ("exponential", &exponential, v_star),
+            ("rational", &rational, v_r),
+            ("piecewise", &piecewise, 0.014),
+        ];
+        for fps in [15.0, 30.0, 60.0] {
+            for (name, phi, v_star) in plants {
+                let settled = ControlParams {
+                    law: ControlLaw::Settled,
+                    ..ControlParams::default()
+                };
+                let p = settled.a_max;
+                let saturated = |run: &[(f64, f64, f64)]| {
+                    let tail: Vec<_> = run.iter().filter(|r| r.0 >= 20.0).collect();
+                    let n = tail.len() as f64;
+                    let sat = tail
+                        .iter()
+                        .filter(|r| r.2.abs() >= p * (1.0 - 1e-9))
+                        .count();
+                    let worst = tail
+                        .iter()
+                        .map(|r| (r.1 - v_star).abs())
+                        .fold(0.0, f64::max);
+                    (sat as f64 / n, worst / v_star)
+                };
+                let (sat, dev) = saturated(&simulate_lagged(phi, settled, fps, 1.0, 30.0)?);
+                let (paper_sat, paper_dev) = saturated(&simulate_lagged(
+                    phi,
+                    ControlParams::default(),
+                    fps,
+                    1.0,
+                    30.0,
+                )?);
+                println!(
+                    "{name} {fps} fps: settled a_sat {sat:.2}, |v − v*|/v* ≤ {dev:.3}; \
+                     paper a_sat {paper_sat:.2}, {paper_dev:.2}"
+                );
+                assert!(sat == 0.0 && dev <= 0.05, "{name} {fps}: {sat} {dev}");
+                assert!(
+                    paper_sat > 0.5 && paper_dev > 0.3,
+                    "{name} {fps}: paper settles?"
+                );
+            }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn settled_law_hand_computed() -> Result<(), ControlError> {
+        let p = ControlParams {
+            law: ControlLaw::Settled,
+            settled: SettledParams {
+                filter_time: 0.0,
+                ..SettledParams::default()
+            },
+            ..exact()
+        };
+        // Approaching: the paper's law; no switch while at rest.
+        let (c, m) = settled_step(0.0, 0.4, 0.1, SettledMemory::default(), &p)?;
+        assert_eq!((c.velocity, m.holding), (0.0, false));
+        // Moving and the state reaches s* = 0.5: hold, integral v − a_max·θ.
+        let (c, m) = settled_step(0.012, 0.5, 0.1, m, &p)?;
+        assert!(m.holding);
+        assert_eq!(c.velocity, 0.012);
+        assert!((m.integral - (0.012 - 0.008)).abs() < TOL);
+        // Hold, on target: v_d = I = 0.004, so decelerate at a_max (limited), integral tracks.
+        let (c, m2) = settled_step(0.012, 0.5, 0.1, m, &p)?;
+        assert_eq!(c.acceleration, -0.008);
+        assert!((c.velocity - 0.0112).abs() < TOL);
+        assert!((m2.integral - 0.0112).abs() < TOL);
+        // Unlimited step: e = −0.01, I' = I + 0.01·0.01·0.1, v_d = I' + 0.003·0.01.
+        let m3 = SettledMemory {
+            integral: 0.01,
+            ..m2
+        };
+        let (c, m4) = settled_step(0.01, 0.51, 0.1, m3, &p)?;
+        assert!((c.velocity - (0.01 + 1e-5 + 3e-5)).abs() < TOL);
+        assert!((m4.integral - (0.01 + 1e-5)).abs() < TOL);
+        // dt = 0 changes neither speed nor integral.
+        let (c, m5) = settled_step(0.01, 0.9, 0.0, m4, &p)?;
+        assert_eq!(c.velocity, 0.01);
+        assert_eq!(m5.integral, m4.integral);
         Ok(())
     }
 }
