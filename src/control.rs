@@ -1334,7 +1334,9 @@ mod tests {
         let (v_r, b) = (0.012, 0.02);
         let a = 0.6 * (1.0 + v_r / b);
         let rational = move |v: f64| a / (1.0 + v / b);
-        let plants: [(&str, &dyn Fn(f64) -> f64, f64); 3] = [
+        // (name, φ, v*)
+        type Plant<'a> = (&'a str, &'a dyn Fn(f64) -> f64, f64);
+        let plants: [Plant; 3] = [
             ("exponential", &exponential, v_star),
             ("rational", &rational, v_r),
             ("piecewise", &piecewise, 0.014),

@@ -24,7 +24,6 @@ use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use oxycut::control::ControlLaw;
 use oxycut::session::Phase;
 use oxycut::telemetry::{CsvTelemetry, Sample, TelemetrySink};
 use oxycut_sim::experiment::{
@@ -76,14 +75,13 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
     if let Some(fps) = args.fps {
         params.rig.fps = fps;
     }
-    if args.law == "settled" {
-        params.session.control.law = ControlLaw::Settled;
-    }
     let start = Instant::now();
-    let modes: &[Mode] = if args.law == "both" {
-        &[Mode::Slow, Mode::Fast, Mode::Controlled, Mode::Settled]
-    } else {
-        &Mode::ALL
+    // The settled law's runs are named `settled` (summary rows, telemetry files, plots), so a
+    // table never shows one law's numbers under the other's name.
+    let modes: &[Mode] = match args.law.as_str() {
+        "both" => &[Mode::Slow, Mode::Fast, Mode::Controlled, Mode::Settled],
+        "settled" => &[Mode::Slow, Mode::Fast, Mode::Settled],
+        _ => &Mode::ALL,
     };
     let jobs: Vec<(f64, Mode)> = THICKNESSES_IN
         .iter()
