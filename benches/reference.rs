@@ -10,49 +10,21 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use image::RgbImage;
-use oxycut::synthetic::{Spark, SyntheticPool};
+use criterion::{criterion_group, criterion_main, Criterion};
 use oxycut::vision::{
-    analyze_frame, reference, Calibration, Centroid, FrameAnalyzer, PoolFeatures, RgbView,
-    VisionParams,
+    analyze_frame, reference, FrameAnalyzer, PoolFeatures, RgbView, VisionParams,
 };
 
+mod common;
+use common::{frame, id};
+
 const SIZES: [(u32, u32); 2] = [(640, 480), (1920, 1080)];
-
-/// A layered pool of radius 40 px at the frame centre, with three sparks around it.
-fn frame(width: u32, height: u32) -> (RgbImage, Calibration) {
-    let (radius, center) = (40.0, (f64::from(width) / 2.0, f64::from(height) / 2.0));
-    let sparks = (0..3)
-        .map(|k| Spark {
-            x: center.0 + radius + 30.0 + 25.0 * f64::from(k),
-            y: center.1 - 40.0 + 30.0 * f64::from(k),
-            length: 9.0,
-            angle: 0.6 * f64::from(k),
-        })
-        .collect();
-    let pool = SyntheticPool {
-        center,
-        radius,
-        sparks,
-        ..SyntheticPool::default()
-    };
-    let cal = Calibration {
-        centroid: Centroid::new(center.0 + 2.5, center.1 - 1.5),
-        baseline: 50.0,
-    };
-    (pool.render(width, height), cal)
-}
-
-fn id(name: &str, (w, h): (u32, u32)) -> BenchmarkId {
-    BenchmarkId::new(name, format!("{w}x{h}"))
-}
 
 fn reference_pipeline(c: &mut Criterion) {
     let mut g = c.benchmark_group("reference");
     let params = VisionParams::default();
     for size in SIZES {
-        let (img, cal) = frame(size.0, size.1);
+        let (img, cal) = frame(size.0, size.1, 40.0);
         let Ok(mut analyzer) = FrameAnalyzer::new(params, cal) else {
             panic!("valid parameters rejected");
         };

@@ -14,49 +14,22 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use image::RgbImage;
-use oxycut::synthetic::{Spark, SyntheticPool};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use oxycut::vision::{
     analyze_frame,
     convexity::{find_pool, PoolSearch},
     intensity::{raw_intensity, WindowedIntensity},
     segment::segment_into,
-    Calibration, Centroid, ClassMap, FrameAnalyzer, PoolFeatures, RgbView, VisionParams,
+    ClassMap, FrameAnalyzer, PoolFeatures, RgbView, VisionParams,
 };
+
+mod common;
+use common::{frame, id};
 
 const SIZES: [(u32, u32); 3] = [(640, 480), (1280, 720), (1920, 1080)];
 
 /// Pool radii: small, typical, large (px).
 const POOLS: [(&str, f64); 3] = [("r12", 12.0), ("r40", 40.0), ("r120", 120.0)];
-
-/// A layered pool of radius `radius` at the frame centre, with three sparks around it.
-fn frame(width: u32, height: u32, radius: f64) -> (RgbImage, Calibration) {
-    let center = (f64::from(width) / 2.0, f64::from(height) / 2.0);
-    let sparks = (0..3)
-        .map(|k| Spark {
-            x: center.0 + radius + 30.0 + 25.0 * f64::from(k),
-            y: center.1 - 40.0 + 30.0 * f64::from(k),
-            length: 9.0,
-            angle: 0.6 * f64::from(k),
-        })
-        .collect();
-    let pool = SyntheticPool {
-        center,
-        radius,
-        sparks,
-        ..SyntheticPool::default()
-    };
-    let cal = Calibration {
-        centroid: Centroid::new(center.0 + 2.5, center.1 - 1.5),
-        baseline: 50.0,
-    };
-    (pool.render(width, height), cal)
-}
-
-fn id(name: &str, (w, h): (u32, u32)) -> BenchmarkId {
-    BenchmarkId::new(name, format!("{w}x{h}"))
-}
 
 fn config() -> Criterion {
     Criterion::default()
