@@ -6,7 +6,7 @@
 //! oxycut experiment [--out DIR] [--quick] [--seed N] [--law paper|settled|both] [--fps F]
 //!                   [--only-controlled] [--thickness D...] [--sweep [--speeds N]] [--sensitivity [--seeds N...]]
 //!                   [--cell MM] [--layers N] [--layer-mm MM] [--surface centre|half-cell]
-//!                   [--scale NAME=FACTOR...]
+//!                   [--oxygen-flow M3H] [--runoff top|all] [--scale NAME=FACTOR...]
 //! ```
 //!
 //! `--thickness D…` runs the three modes on any plates (inches) with the same outputs.
@@ -129,10 +129,26 @@ pub struct Args {
     /// temperature from the surface flux across the half cell, grid-convergent).
     #[arg(long, default_value = "centre", value_parser = ["centre", "half-cell"])]
     surface: String,
+    /// The cutting oxygen's flow in normal m³/h, burnt from the top of the kerf down
+    /// (`KerfParams::oxygen_flow`; default unlimited, the calibrated model).
+    #[arg(long, value_name = "M3H", value_parser = oxygen_flow)]
+    oxygen_flow: Option<f64>,
+    /// Which molten kerf walls run off outside the stream: the `top` layer (the calibrated
+    /// model) or `all` layers (`KerfParams::runoff_all_layers`, grid-consistent).
+    #[arg(long, default_value = "top", value_parser = ["top", "all"])]
+    runoff: String,
     /// Scale a calibrated constant (one of the sensitivity report's, e.g. `heat_share=0.95`),
     /// for refits; repeatable.
     #[arg(long, value_name = "NAME=FACTOR", value_parser = knob_factor)]
     scale: Vec<(String, f64)>,
+}
+
+/// A finite oxygen flow ≥ 0, m³/h (0: unlimited).
+fn oxygen_flow(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(f) if f.is_finite() && f >= 0.0 => Ok(f),
+        _ => Err(format!("`{s}` is not a finite flow ≥ 0 (m³/h)")),
+    }
 }
 
 /// `NAME=FACTOR` with NAME one of the sensitivity report's constants and a finite FACTOR > 0.
@@ -197,6 +213,10 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
     if args.surface == "half-cell" {
         params.rig.plate.surface = oxycut_sim::thermal::SurfaceModel::HalfCell;
     }
+    if let Some(flow) = args.oxygen_flow {
+        params.rig.kerf.oxygen_flow = flow;
+    }
+    params.rig.kerf.runoff_all_layers = args.runoff == "all";
     for (name, factor) in &args.scale {
         if let Some((_, set)) = crate::experiment_windows::KNOBS
             .iter()

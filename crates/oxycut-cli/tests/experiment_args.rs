@@ -34,6 +34,9 @@ fn bad_thicknesses_and_sweep_sizes_are_refused_before_any_run() {
         &["--scale", "no_such_constant=1.1"],
         &["--scale", "heat_share=0"],
         &["--scale", "heat_share=inf"],
+        &["--oxygen-flow", "-1"],
+        &["--oxygen-flow", "nan"],
+        &["--runoff", "middle"],
     ] {
         let (code, out, err) = experiment(args);
         assert_eq!(code, Some(2), "{args:?}: {out} {err}");
@@ -57,6 +60,8 @@ fn the_help_lists_the_sweep_thickness_and_sensitivity_options() {
         "--law",
         "--surface",
         "--scale",
+        "--oxygen-flow",
+        "--runoff",
     ] {
         assert!(out.contains(flag), "{flag} missing from {out}");
     }

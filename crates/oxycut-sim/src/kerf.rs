@@ -17,6 +17,11 @@
 //!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell. A cell burnt
 //!   through is removed; so is the last sliver of a column (nothing holds it). Frozen melt that
 //!   the stream reaches is re-cut like steel.
+//! - **Oxygen supply** (opt-in, `oxygen_flow` > 0; notes, "oxygen-supply limit"): the jet can
+//!   oxidise at most `η_O2·ṁ_O2/s_O` kg of iron per second. Oxygen enters the kerf at the top,
+//!   so each step the front burns layer by layer from the top down with what the layers above
+//!   left; a layer that gets less than it would burn burns in proportion. The limit is a mass
+//!   rate, independent of the grid, and `v_max ∝ 1/d` follows from it.
 //! - **Runoff** ("too slow: top edge melts, slag re-welds to the kerf", notes): a top-layer cell
 //!   beside the kerf at the melting point and outside the stream's reach leaves the wall. It
 //!   creeps `creep_back` along the kerf, behind the torch, and runs down the kerf wall there;
@@ -27,7 +32,9 @@
 //!   thick across the open gap around the middle row, the gap there is **sealed**. So a hot
 //!   plate (thin, slow) drains its melt and widens its kerf, a plate whose lower walls are cold
 //!   (thick, slow) re-seals, and at chart speeds the top edge does not melt outside the
-//!   stream's reach at all.
+//!   stream's reach at all. With `runoff_all_layers` every layer's molten wall steel outside
+//!   the stream runs off the same way (the calibrated model melts the top layer only, whose
+//!   thickness `d/4` then sets the melt volume).
 //!
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
@@ -89,6 +96,17 @@ pub struct KerfParams {
     /// *calibrated*: with one cell, isolated stations seal every other one and so does the
     /// start of the 0.5 in controlled cut).
     pub bridge_skin: f64,
+    /// Cutting-oxygen flow, normal m³/h (default 0: unlimited, the calibrated model). When
+    /// positive, the jet can oxidise at most `oxygen_use · ρ_O2 · flow / s_O` kg of iron per
+    /// second (`s_O` = 0.287 kg O per kg Fe for FeO), taken from the top of the kerf down: the
+    /// stream reaches the lower layers with what the upper ones left (notes, "oxygen-supply
+    /// limit": `v_max ∝ 1/d`).
+    pub oxygen_flow: f64,
+    /// `η_O2`, share of the jet's oxygen that can react at the front (default 0.7, notes).
+    pub oxygen_use: f64,
+    /// Whether wall steel of every layer, not only the top one, runs off when molten outside
+    /// the stream (default false: the calibrated model melts the top layer only).
+    pub runoff_all_layers: bool,
 }
 
 impl Default for KerfParams {
@@ -109,6 +127,9 @@ impl Default for KerfParams {
             chill_length: 12e-3,
             creep_back: 3e-3,
             bridge_skin: 1.0e-3,
+            oxygen_flow: 0.0,
+            oxygen_use: 0.7,
+            runoff_all_layers: false,
         }
     }
 }
@@ -134,6 +155,8 @@ impl KerfParams {
         positive("chill_length", self.chill_length)?;
         non_negative("creep_back", self.creep_back)?;
         positive("bridge_skin", self.bridge_skin)?;
+        non_negative("oxygen_flow", self.oxygen_flow)?;
+        unit_interval("oxygen_use", self.oxygen_use)?;
         Ok(())
     }
 }
@@ -149,8 +172,23 @@ pub struct Jet {
     pub oxygen: bool,
 }
 
+/// kg of oxygen per kg of iron burnt to FeO (stoichiometry, notes).
+const OXYGEN_PER_IRON: f64 = 0.287;
+/// Density of oxygen at 0 °C and 1 atm, kg/m³ (normal cubic metres).
+const OXYGEN_DENSITY: f64 = 1.429;
+
 const SOLID: u8 = 0;
 const SEALED: u8 = 2;
+
+/// A cell of the burning front: column, layer, flat index and the fraction burning this step.
+#[derive(Debug, Clone, Copy)]
+struct Burning {
+    ix: usize,
+    iy: usize,
+    iz: usize,
+    i: usize,
+    db: f64,
+}
 
 /// The kerf state of every cell of a plate.
 #[derive(Debug, Clone)]
@@ -166,6 +204,8 @@ pub struct Kerf {
     reaction_heat: f64,
     /// Steel burnt so far, kg.
     burnt_mass: f64,
+    /// Scratch: the cells burning this step (with an oxygen supply).
+    front: Vec<Burning>,
 }
 
 /// One station along the path.
@@ -254,6 +294,7 @@ impl Kerf {
             runoff_cells: 0,
             reaction_heat: 0.0,
             burnt_mass: 0.0,
+            front: Vec::new(),
         })
     }
 
@@ -347,6 +388,11 @@ impl Kerf {
         let hi = ((((jet.x + p.jet_radius) / h).ceil().max(0.0)) as usize).min(nx);
         let rate = p.burn_speed * dt / plate.dz();
         let heat_per_burnt = p.heat_share * p.oxidised_fraction * p.heat_of_oxidation;
+        // With an oxygen supply the step's front is gathered first and burns from the top
+        // down; without one each column burns as it is found (the calibrated model's order).
+        let limited = p.oxygen_flow > 0.0;
+        let mut front = std::mem::take(&mut self.front);
+        front.clear();
         for ix in lo..hi {
             for iy in 0..ny {
                 let (x, y) = plate.cell_center(ix, iy);
@@ -375,54 +421,91 @@ impl Kerf {
                     continue;
                 }
                 let left = 1.0 - self.burnt.get(i).copied().unwrap_or(1.0);
-                let db = (rate * phi).min(left);
-                if db <= 0.0 {
-                    continue;
-                }
-                if let Some(b) = self.burnt.get_mut(i) {
-                    *b += db;
-                }
-                self.burnt_mass += db * cell_mass;
-                let heat = heat_per_burnt * db; // J per kg of this cell
-                self.reaction_heat += heat * cell_mass;
-                // The reaction's melt film runs down and along the front: the heat goes to the
-                // steel below and beside the burning cell, which itself is being removed; to the
-                // cell alone when nothing else is left.
-                let below = plate.index(ix, iy, iz + 1);
-                let neighbours = [
-                    (below, p.downward_weight),
-                    (None, 0.0),
-                    (
-                        (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
-                        1.0,
-                    ),
-                    (ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)), 1.0),
-                    (
-                        (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten(),
-                        1.0,
-                    ),
-                    (iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)), 1.0),
-                ];
-                let total: f64 = neighbours
-                    .iter()
-                    .filter_map(|&(j, w)| j.filter(|&j| !plate.is_open(j)).map(|_| w))
-                    .sum();
-                if total > 0.0 {
-                    for (j, w) in neighbours {
-                        if let Some(j) = j.filter(|&j| !plate.is_open(j)) {
-                            plate.add_energy(j, heat * w / total);
-                        }
-                    }
+                let burning = Burning {
+                    ix,
+                    iy,
+                    iz,
+                    i,
+                    db: (rate * phi).min(left),
+                };
+                if limited {
+                    front.push(burning);
                 } else {
-                    // The last sliver of a column: nothing is left to hold it or to take the
-                    // heat, the jet blows it out with the slag.
-                    self.open(plate, i);
-                    continue;
-                }
-                if self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12 {
-                    self.open(plate, i);
+                    self.burn_cell(plate, burning, heat_per_burnt, cell_mass);
                 }
             }
+        }
+        if limited {
+            // The oxygen reaches the front from the top: each layer burns with what the
+            // layers above left, a layer short of it in proportion to each cell's demand.
+            front.sort_by_key(|b| b.iz);
+            let oxygen_per_burnt = p.oxidised_fraction * OXYGEN_PER_IRON * cell_mass;
+            let mut oxygen = p.oxygen_use * OXYGEN_DENSITY * p.oxygen_flow / 3600.0 * dt;
+            for layer in front.chunk_by_mut(|a, b| a.iz == b.iz) {
+                let need = layer.iter().map(|b| b.db).sum::<f64>() * oxygen_per_burnt;
+                let share = if need > oxygen { oxygen / need } else { 1.0 };
+                oxygen = (oxygen - need).max(0.0);
+                for b in layer {
+                    b.db *= share;
+                }
+            }
+            for &burning in &front {
+                self.burn_cell(plate, burning, heat_per_burnt, cell_mass);
+            }
+        }
+        self.front = front;
+    }
+
+    /// Burns the fraction `db` of one cell: its reaction heat (`heat_per_burnt` J per kg of
+    /// the cell burnt) goes to the steel below and beside it (module docs); a cell burnt
+    /// through is removed.
+    fn burn_cell(&mut self, plate: &mut Plate, b: Burning, heat_per_burnt: f64, cell_mass: f64) {
+        let Burning { ix, iy, iz, i, db } = b;
+        if db <= 0.0 || plate.is_open(i) {
+            return;
+        }
+        let (nx, ny, _) = plate.dims();
+        let p = self.params;
+        if let Some(burnt) = self.burnt.get_mut(i) {
+            *burnt += db;
+        }
+        self.burnt_mass += db * cell_mass;
+        let heat = heat_per_burnt * db; // J per kg of this cell
+        self.reaction_heat += heat * cell_mass;
+        // The reaction's melt film runs down and along the front: the heat goes to the steel
+        // below and beside the burning cell, which itself is being removed; to the cell alone
+        // when nothing else is left.
+        let neighbours = [
+            (plate.index(ix, iy, iz + 1), p.downward_weight),
+            (
+                (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
+                1.0,
+            ),
+            (ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)), 1.0),
+            (
+                (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten(),
+                1.0,
+            ),
+            (iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)), 1.0),
+        ];
+        let total: f64 = neighbours
+            .iter()
+            .filter_map(|&(j, w)| j.filter(|&j| !plate.is_open(j)).map(|_| w))
+            .sum();
+        if total > 0.0 {
+            for (j, w) in neighbours {
+                if let Some(j) = j.filter(|&j| !plate.is_open(j)) {
+                    plate.add_energy(j, heat * w / total);
+                }
+            }
+        } else {
+            // The last sliver of a column: nothing is left to hold it or to take the heat,
+            // the jet blows it out with the slag.
+            self.open(plate, i);
+            return;
+        }
+        if self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12 {
+            self.open(plate, i);
         }
     }
 
@@ -447,12 +530,13 @@ impl Kerf {
         let e_freeze = plate.tables().enthalpy(p.freeze);
         // The top edge melts under the flame ("too slow: top edge melts", notes); lower walls
         // only melt beside the front, where the stream takes the melt.
-        for iz in 0..nz.min(1) {
+        let layers = if p.runoff_all_layers { nz } else { nz.min(1) };
+        for iz in 0..layers {
             for iy in 0..ny {
                 // Most of the layer is below the melting point: test that first, on the row's
                 // temperatures as a slice (cells melted earlier in the scan are open and skipped
                 // below, as before).
-                let row = iy * nx..(iy + 1) * nx;
+                let row = (iz * ny + iy) * nx..(iz * ny + iy + 1) * nx;
                 if plate
                     .temperatures()
                     .get(row)
@@ -716,6 +800,110 @@ mod tests {
         assert!(kerf.runoff_cells() > 0);
         let out = kerf.outcome(&plate, 0.0, 0.01);
         assert_eq!(out.success_ratio(), 1.0, "{out:?}");
+        Ok(())
+    }
+
+    /// A 4-layer plate at 1000 °C whose centre column is open in its top two layers: under
+    /// the jet the shallow columns burn in layer 0 and the centre one in layer 2.
+    fn stepped_front(kerf: KerfParams) -> Result<(Kerf, Plate, usize, usize), SimError> {
+        let mut plate = Plate::new(PlateParams {
+            length: 0.01,
+            width: 0.006,
+            layers: 4,
+            ..PlateParams::default()
+        })?;
+        let (nx, ny, nz) = plate.dims();
+        let (ix, iy) = plate.column_at(0.005, 0.0).unwrap_or((0, 0));
+        for i in 0..nx * ny * nz {
+            plate.set_open(i, false, Some(1000.0));
+        }
+        for iz in 0..2 {
+            if let Some(i) = plate.index(ix, iy, iz) {
+                plate.set_open(i, true, None);
+            }
+        }
+        let mut kerf = Kerf::new(kerf, &plate)?;
+        let jet = Jet {
+            x: 0.005,
+            y: 0.0,
+            oxygen: true,
+        };
+        kerf.step(&mut plate, 1e-4, &jet)?;
+        Ok((kerf, plate, ix, iy))
+    }
+
+    #[test]
+    fn an_oxygen_supply_caps_the_burn_and_feeds_the_top_first() -> Result<(), SimError> {
+        let (free, ..) = stepped_front(KerfParams::default())?;
+        assert!(free.burnt_mass() > 0.0);
+        // Oxygen for a tenth of what the free front burns in the step (1e-4 s).
+        let p = KerfParams::default();
+        let iron_per_m3h =
+            p.oxygen_use * OXYGEN_DENSITY / 3600.0 * 1e-4 / (OXYGEN_PER_IRON * p.oxidised_fraction);
+        let flow = 0.1 * free.burnt_mass() / iron_per_m3h;
+        let (kerf, plate, ix, iy) = stepped_front(KerfParams {
+            oxygen_flow: flow,
+            ..p
+        })?;
+        let supplied = flow * iron_per_m3h;
+        assert!((kerf.burnt_mass() - supplied).abs() <= 1e-9 * supplied);
+        // The top layer took it all: the deep centre cell got none.
+        let deep = plate.index(ix, iy, 2).unwrap_or(0);
+        assert_eq!(kerf.burnt.get(deep).copied(), Some(0.0));
+        let beside = plate.index(ix + 1, iy, 0).unwrap_or(0);
+        assert!(kerf.burnt.get(beside).is_some_and(|&b| b > 0.0));
+        // Enough oxygen: the same burn as without a supply limit.
+        let (ample, ..) = stepped_front(KerfParams {
+            oxygen_flow: 1e3 * flow,
+            ..p
+        })?;
+        assert!((ample.burnt_mass() - free.burnt_mass()).abs() <= 1e-9 * free.burnt_mass());
+        Ok(())
+    }
+
+    #[test]
+    fn lower_walls_run_off_only_when_every_layer_may() -> Result<(), SimError> {
+        // A kerf through a 4-layer plate whose second layer is molten beside it, the top
+        // solid and cool: only `runoff_all_layers` lets that melt leave the wall.
+        let run = |all: bool| -> Result<u64, SimError> {
+            let mut plate = Plate::new(PlateParams {
+                length: 0.01,
+                width: 0.006,
+                layers: 4,
+                thickness: 0.0127,
+                ..PlateParams::default()
+            })?;
+            let (nx, ny, nz) = plate.dims();
+            let c = plate.center_row();
+            for iz in 0..nz {
+                for iy in 0..ny {
+                    for ix in 0..nx {
+                        let Some(i) = plate.index(ix, iy, iz) else {
+                            continue;
+                        };
+                        let d = iy.abs_diff(c);
+                        let t = if iz == 1 && d <= 3 { 1510.0 } else { 800.0 };
+                        plate.set_open(i, d <= 1, Some(t));
+                    }
+                }
+            }
+            let mut kerf = Kerf::new(
+                KerfParams {
+                    runoff_all_layers: all,
+                    ..KerfParams::default()
+                },
+                &plate,
+            )?;
+            let jet = Jet {
+                x: -1.0,
+                y: 0.0,
+                oxygen: false,
+            };
+            kerf.step(&mut plate, 1e-3, &jet)?;
+            Ok(kerf.runoff_cells())
+        };
+        assert_eq!(run(false)?, 0);
+        assert!(run(true)? > 0);
         Ok(())
     }
 }

@@ -1,0 +1,119 @@
+//! Plates × speeds under one parameter set, two runs at a time: a development aid for issue
+//! 14's refits (SIM_STATUS.md). Arguments are `key=value`:
+//!
+//! ```text
+//! cargo run --release -p oxycut-sim --example cut_matrix -- d=0.375,0.5 v=0.002,0.032,c \
+//!     quick=1 layers=0 surface=half oxygen_flow=2.5 runoff_all=1 heat_share=0.77
+//! ```
+//!
+//! `v`: speeds in m/s, `c` for vision control (the paper's law). Grid: `cell` (mm), `layers`,
+//! `layer_mm`, `surface` (`centre`/`half`); kerf constants by their field names; `flame_power`,
+//! `blue_cutoff`, `seed`, `quick`.
+use oxycut::session::OpenLoop;
+use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
+use oxycut_sim::thermal::SurfaceModel;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+fn main() {
+    let mut p = ExperimentParams::default();
+    let (mut plates, mut speeds) = (vec![0.25, 0.375, 0.5], vec![None]);
+    let list = |v: &str| -> Vec<f64> { v.split(',').filter_map(|x| x.parse().ok()).collect() };
+    for arg in std::env::args().skip(1) {
+        let Some((k, v)) = arg.split_once('=') else {
+            panic!("not key=value: {arg}")
+        };
+        let x: f64 = v.parse().unwrap_or(f64::NAN);
+        let k2 = &mut p.rig.kerf;
+        match k {
+            "d" => plates = list(v),
+            "v" => speeds = v.split(',').map(|s| s.parse().ok()).collect(),
+            "quick" => p.path_length = if x > 0.0 { 0.04 } else { 0.06 },
+            "path_mm" => p.path_length = x * 1e-3,
+            "cell" => p.rig.plate.cell = x * 1e-3,
+            "layers" => p.rig.plate.layers = x as usize,
+            "layer_mm" => p.rig.plate.layer_thickness = x * 1e-3,
+            "surface" => {
+                p.rig.plate.surface = if v.starts_with('h') {
+                    SurfaceModel::HalfCell
+                } else {
+                    SurfaceModel::CellCentre
+                }
+            }
+            "seed" => p.rig.seed = x as u64,
+            "flame_power" => p.rig.flame_power = x,
+            "blue_cutoff" => p.rig.camera.blue_cutoff_temperature = x,
+            "heat_share" => k2.heat_share = x,
+            "downward_weight" => k2.downward_weight = x,
+            "drag_length" => k2.drag_length = x * 1e-3,
+            "clear_level" => k2.clear_level = x,
+            "chill_length" => k2.chill_length = x * 1e-3,
+            "creep_back" => k2.creep_back = x * 1e-3,
+            "bridge_skin" => k2.bridge_skin = x * 1e-3,
+            "swept_half_width" => k2.swept_half_width = x * 1e-3,
+            "burn_speed" => k2.burn_speed = x,
+            "oxygen_flow" => k2.oxygen_flow = x,
+            "oxygen_use" => k2.oxygen_use = x,
+            "runoff_all" => k2.runoff_all_layers = x > 0.0,
+            _ => panic!("unknown key {k}"),
+        }
+    }
+    let jobs: Vec<(f64, Option<f64>)> = plates
+        .iter()
+        .flat_map(|&d| speeds.iter().map(move |&v| (d, v)))
+        .collect();
+    let next = AtomicUsize::new(0);
+    let start = Instant::now();
+    let mut rows: Vec<(usize, String)> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..2)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = Vec::new();
+                    while let Some(&(d, v)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
+                        let idx = jobs.iter().position(|j| *j == (d, v)).unwrap_or(0);
+                        let r = match v {
+                            Some(v) => run_cut_open_loop(d, OpenLoop::step(v), &p),
+                            None => run_cut(d, Mode::Controlled, &p),
+                        };
+                        let line = match r {
+                            Ok(r) => {
+                                // The pool over the second half of the cut.
+                                let cut: Vec<_> = r
+                                    .samples
+                                    .iter()
+                                    .filter(|s| s.velocity > 0.0 && s.convexity.is_some())
+                                    .collect();
+                                let half = cut.get(cut.len() / 2..).unwrap_or_default();
+                                let mean = |f: &dyn Fn(&oxycut::telemetry::Sample) -> Option<f64>| {
+                                    let v: Vec<f64> = half.iter().filter_map(|s| f(s)).collect();
+                                    v.iter().sum::<f64>() / v.len().max(1) as f64
+                                };
+                                let s = &r.summary;
+                                format!(
+                                    "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}  c {:.3} i {:.3} s {:.3}",
+                                    v.map_or("ctl".into(), |v| format!("{:.3}", v * 100.0)),
+                                    s.success_ratio, s.sealed_ratio, s.kerf_width * 1e3,
+                                    s.mean_speed * 100.0, s.preheat_detected.unwrap_or(f64::NAN),
+                                    mean(&|s| s.convexity), mean(&|s| s.intensity), mean(&|s| s.state)
+                                )
+                            }
+                            Err(e) => format!("{d} {v:?}: {e}"),
+                        };
+                        eprintln!("{line}");
+                        out.push((idx, line));
+                    }
+                    out
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap_or_default())
+            .collect()
+    });
+    rows.sort_by_key(|r| r.0);
+    println!("--- {:.1} s", start.elapsed().as_secs_f64());
+    for (_, r) in rows {
+        println!("{r}");
+    }
+}
