@@ -28,8 +28,10 @@
 //!   in each layer below it gives the wall the share `1 − exp(−dz/chill_length)` of its
 //!   enthalpy excess over that wall. Where its enthalpy falls below the FeO freezing point it
 //!   freezes onto that layer; off the bottom it drains away. Frozen runoff collects per station
-//!   and layer (spread ¼, ½, ¼ over three stations); when it amounts to a skin `bridge_skin`
-//!   thick across the open gap around the middle row, the gap there is **sealed**. So a hot
+//!   and layer (spread along the kerf over 1 mm either side: ¼, ½, ¼ over three stations on
+//!   the default grid); when the frozen melt of a window at least `bridge_skin` deep amounts to
+//!   a skin `bridge_skin` thick across the open gap around the middle row, the gap there is
+//!   **sealed** (one layer is such a window on the default grid; thinner layers pool theirs). So a hot
 //!   plate (thin, slow) drains its melt and widens its kerf, a plate whose lower walls are cold
 //!   (thick, slow) re-seals, and at chart speeds the top edge does not melt outside the
 //!   stream's reach at all. With `runoff_all_layers` every layer's molten wall steel outside
@@ -176,6 +178,10 @@ pub struct Jet {
 const OXYGEN_PER_IRON: f64 = 0.287;
 /// Density of oxygen at 0 °C and 1 atm, kg/m³ (normal cubic metres).
 const OXYGEN_DENSITY: f64 = 1.429;
+
+/// How far along the kerf frozen runoff spreads either side of where it lands, m (1 mm: two
+/// stations on the default grid, the calibrated model's ¼, ½, ¼).
+const FREEZE_SPREAD: f64 = 1.0e-3;
 
 const SOLID: u8 = 0;
 const SEALED: u8 = 2;
@@ -616,42 +622,69 @@ impl Kerf {
         }
     }
 
-    /// Frozen runoff collects in layer `iz` around station `ix` (the stream freezes over a
-    /// length: ¼, ½, ¼ on the station and its two neighbours); where it fills a skin
-    /// `bridge_skin` thick across the open gap around the middle row, the gap is sealed
-    /// (volume for volume: every layer has the same `dz`).
+    /// Frozen runoff collects in layer `iz` around station `ix`, spread along the kerf over
+    /// `FREEZE_SPREAD` either side (triangular weights; ¼, ½, ¼ over three stations on the
+    /// default grid); where the frozen melt of a depth window at least `bridge_skin` deep
+    /// (`⌈bridge_skin/dz⌉` layers, one on the default grid) amounts to a skin `bridge_skin`
+    /// thick across the window's mean open gap around the middle row, the gap there is
+    /// **sealed**. Volumes and depths are physical, so the rule means the same on every grid.
     fn deposit(&mut self, plate: &mut Plate, ix: usize, iz: usize, e: f64) {
-        let (nx, ny, _) = plate.dims();
+        let (nx, ny, nz) = plate.dims();
         let (h, dz) = (plate.params().cell, plate.dz());
         let c = plate.center_row();
         let t = plate.tables().temperature(e);
-        for (jx, share) in [
-            (ix.checked_sub(1), 0.25),
-            (Some(ix), 0.5),
-            (Some(ix + 1), 0.25),
-        ] {
-            let Some(jx) = jx.filter(|&x| x < nx) else {
-                continue;
-            };
+        // Triangular weights falling to zero at FREEZE_SPREAD: 1, ½ (× ½) on the default grid.
+        let span = (FREEZE_SPREAD / h).round().max(1.0);
+        let reach = span as usize - 1;
+        let weight = |k: usize| 1.0 - k as f64 / span;
+        let total: f64 = weight(0) + 2.0 * (1..=reach).map(weight).sum::<f64>();
+        let window = ((self.params.bridge_skin / dz - 1e-9).ceil().max(1.0) as usize).min(nz);
+        let stations = (ix.saturating_sub(reach)..=ix + reach).filter(|&x| x < nx);
+        for jx in stations {
+            let share = weight(jx.abs_diff(ix)) / total;
             let Some(volume) = self.frozen.get_mut(iz * nx + jx) else {
                 continue;
             };
             *volume += share * h * h * dz;
-            let open_at = |y: usize| plate.index(jx, y, iz).filter(|&j| plate.is_open(j));
-            let gap: Vec<usize> = (c..ny)
-                .map_while(open_at)
-                .chain((0..c).rev().map_while(open_at))
-                .collect();
-            let skin = gap.len() as f64 * h * h * self.params.bridge_skin;
-            if gap.is_empty() || *volume < skin {
-                continue;
-            }
-            *volume -= skin;
-            for j in gap {
-                plate.set_open(j, false, Some(t));
-                if let Some(s) = self.state.get_mut(j) {
-                    *s = SEALED;
+            // The windows of `window` layers that hold layer `iz`, from the top.
+            for top in (iz + 1).saturating_sub(window)..=iz.min(nz - window) {
+                let layers = top..top + window;
+                let open_at =
+                    |y: usize, lz: usize| plate.index(jx, y, lz).filter(|&j| plate.is_open(j));
+                let gaps: Vec<Vec<usize>> = layers
+                    .clone()
+                    .map(|lz| {
+                        (c..ny)
+                            .map_while(|y| open_at(y, lz))
+                            .chain((0..c).rev().map_while(|y| open_at(y, lz)))
+                            .collect()
+                    })
+                    .collect();
+                let cells: usize = gaps.iter().map(Vec::len).sum();
+                let skin = cells as f64 / window as f64 * h * h * self.params.bridge_skin;
+                let held: f64 = layers
+                    .clone()
+                    .filter_map(|lz| self.frozen.get(lz * nx + jx))
+                    .sum();
+                if cells == 0 || held < skin {
+                    continue;
                 }
+                // The skin comes out of the window's frozen melt, top layer first.
+                let mut owed = skin;
+                for lz in layers {
+                    if let Some(v) = self.frozen.get_mut(lz * nx + jx) {
+                        let take = v.min(owed);
+                        *v -= take;
+                        owed -= take;
+                    }
+                }
+                for j in gaps.into_iter().flatten() {
+                    plate.set_open(j, false, Some(t));
+                    if let Some(s) = self.state.get_mut(j) {
+                        *s = SEALED;
+                    }
+                }
+                break;
             }
         }
     }
@@ -904,6 +937,50 @@ mod tests {
         };
         assert_eq!(run(false)?, 0);
         assert!(run(true)? > 0);
+        Ok(())
+    }
+
+    #[test]
+    fn frozen_melt_seals_over_a_skin_deep_window_not_one_layer() -> Result<(), SimError> {
+        // 16 layers of 0.79 mm under a 1 mm skin: melt freezing alternately into layers 5 and
+        // 6 seals once the two together hold a skin across the 3-cell gap (8 parcels of
+        // ½·h²·dz at the landing station), not when each layer alone would (16).
+        let mut plate = Plate::new(PlateParams {
+            length: 0.01,
+            width: 0.006,
+            layers: 16,
+            thickness: 0.0127,
+            ..PlateParams::default()
+        })?;
+        let (nx, ny, nz) = plate.dims();
+        let c = plate.center_row();
+        for iz in 0..nz {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    if let Some(i) = plate.index(ix, iy, iz) {
+                        plate.set_open(i, iy.abs_diff(c) <= 1, Some(800.0));
+                    }
+                }
+            }
+        }
+        let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
+        let e = plate.tables().enthalpy(1300.0);
+        let ix = nx / 2;
+        let sealed = |kerf: &Kerf, plate: &Plate| {
+            (5..=6).any(|iz| plate.index(ix, c, iz).is_some_and(|i| kerf.is_sealed(i)))
+        };
+        for k in 0..7 {
+            kerf.deposit(&mut plate, ix, 5 + k % 2, e);
+            assert!(!sealed(&kerf, &plate), "sealed after {} parcels", k + 1);
+        }
+        kerf.deposit(&mut plate, ix, 6, e);
+        assert!(sealed(&kerf, &plate));
+        // Both layers of the window are closed, across the whole gap.
+        for iz in 5..=6 {
+            for iy in c - 1..=c + 1 {
+                assert!(plate.index(ix, iy, iz).is_some_and(|i| !plate.is_open(i)));
+            }
+        }
         Ok(())
     }
 }
