@@ -6,7 +6,7 @@
 //! oxycut experiment [--out DIR] [--quick] [--seed N] [--law paper|settled|both] [--fps F]
 //!                   [--only-controlled] [--thickness D...] [--sweep [--speeds N]] [--sensitivity [--seeds N...]]
 //!                   [--cell MM] [--layers N] [--layer-mm MM] [--surface centre|half-cell]
-//!                   [--oxygen-flow M3H] [--runoff top|all] [--scale NAME=FACTOR...]
+//!                   [--oxygen-flow M3H] [--runoff calibrated|physical] [--scale NAME=FACTOR...]
 //! ```
 //!
 //! `--thickness D…` runs the three modes on any plates (inches) with the same outputs.
@@ -133,9 +133,10 @@ pub struct Args {
     /// (`KerfParams::oxygen_flow`; default unlimited, the calibrated model).
     #[arg(long, value_name = "M3H", value_parser = oxygen_flow)]
     oxygen_flow: Option<f64>,
-    /// Which molten kerf walls run off outside the stream: the `top` layer (the calibrated
-    /// model) or `all` layers (`KerfParams::runoff_all_layers`, grid-consistent).
-    #[arg(long, default_value = "top", value_parser = ["top", "all"])]
+    /// The kerf's runoff: `calibrated` (the top layer's walls melt; the default) or
+    /// `physical` (every layer's, the melt meeting the walls' face temperature:
+    /// `KerfParams::physical_runoff`, grid-consistent).
+    #[arg(long, default_value = "calibrated", value_parser = ["calibrated", "physical"])]
     runoff: String,
     /// Scale a calibrated constant (one of the sensitivity report's, e.g. `heat_share=0.95`),
     /// for refits; repeatable.
@@ -216,7 +217,7 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
     if let Some(flow) = args.oxygen_flow {
         params.rig.kerf.oxygen_flow = flow;
     }
-    params.rig.kerf.runoff_all_layers = args.runoff == "all";
+    params.rig.kerf.physical_runoff = args.runoff == "physical";
     for (name, factor) in &args.scale {
         if let Some((_, set)) = crate::experiment_windows::KNOBS
             .iter()

@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release -p oxycut-sim --example cut_matrix -- d=0.375,0.5 v=0.002,0.032,c \
-//!     quick=1 layers=0 surface=half oxygen_flow=2.5 runoff_all=1 heat_share=0.77
+//!     quick=1 layers=0 surface=half oxygen_flow=2.5 physical_runoff=1 heat_share=0.77
 //! ```
 //!
 //! `v`: speeds in m/s, `c` for vision control (the paper's law). Grid: `cell` (mm), `layers`,
@@ -54,7 +54,7 @@ fn main() {
             "burn_speed" => k2.burn_speed = x,
             "oxygen_flow" => k2.oxygen_flow = x,
             "oxygen_use" => k2.oxygen_use = x,
-            "runoff_all" => k2.runoff_all_layers = x > 0.0,
+            "physical_runoff" => k2.physical_runoff = x > 0.0,
             _ => panic!("unknown key {k}"),
         }
     }
@@ -90,11 +90,12 @@ fn main() {
                                 };
                                 let s = &r.summary;
                                 format!(
-                                    "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}  c {:.3} i {:.3} s {:.3}",
+                                    "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}   c {:.3} i {:.3} s {:.3}  runoff {:.1} frozen {:.1} mm³",
                                     v.map_or("ctl".into(), |v| format!("{:.3}", v * 100.0)),
                                     s.success_ratio, s.sealed_ratio, s.kerf_width * 1e3,
                                     s.mean_speed * 100.0, s.preheat_detected.unwrap_or(f64::NAN),
-                                    mean(&|s| s.convexity), mean(&|s| s.intensity), mean(&|s| s.state)
+                                    mean(&|s| s.convexity), mean(&|s| s.intensity), mean(&|s| s.state),
+                                    r.runoff_volume * 1e9, r.frozen_volume * 1e9
                                 )
                             }
                             Err(e) => format!("{d} {v:?}: {e}"),

@@ -206,6 +206,11 @@ pub struct RunResult {
     pub grid: (usize, usize),
     /// Path start and end on the plate, in grid columns.
     pub path_columns: (usize, usize),
+    /// Melt that ran off the kerf walls, m³ (issue 14: the same on every grid when the
+    /// runoff is physical).
+    pub runoff_volume: f64,
+    /// Of it, melt that froze in the kerf and was not yet used by a seal, m³.
+    pub frozen_volume: f64,
 }
 
 /// Runs one cut of the experiment (paper §7) on a fresh plate of `thickness_in` inches.
@@ -378,6 +383,10 @@ fn run_with(
         outcome,
         grid: (nx, ny),
         path_columns,
+        runoff_volume: rig.kerf().runoff_cells() as f64
+            * rig.plate().params().cell.powi(2)
+            * rig.plate().dz(),
+        frozen_volume: rig.kerf().frozen_volume(),
     })
 }
 

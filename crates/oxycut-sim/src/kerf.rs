@@ -34,9 +34,10 @@
 //!   **sealed** (one layer is such a window on the default grid; thinner layers pool theirs). So a hot
 //!   plate (thin, slow) drains its melt and widens its kerf, a plate whose lower walls are cold
 //!   (thick, slow) re-seals, and at chart speeds the top edge does not melt outside the
-//!   stream's reach at all. With `runoff_all_layers` every layer's molten wall steel outside
-//!   the stream runs off the same way (the calibrated model melts the top layer only, whose
-//!   thickness `d/4` then sets the melt volume).
+//!   stream's reach at all. With `physical_runoff` every layer's molten wall steel outside
+//!   the stream runs off the same way and the melt meets the walls' face temperature (the
+//!   calibrated model melts the top layer only, whose thickness `d/4` then sets the melt
+//!   volume, and chills on the wall cells' mean temperature).
 //!
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
@@ -106,9 +107,12 @@ pub struct KerfParams {
     pub oxygen_flow: f64,
     /// `η_O2`, share of the jet's oxygen that can react at the front (default 0.7, notes).
     pub oxygen_use: f64,
-    /// Whether wall steel of every layer, not only the top one, runs off when molten outside
-    /// the stream (default false: the calibrated model melts the top layer only).
-    pub runoff_all_layers: bool,
+    /// Grid-consistent runoff (default false, the calibrated model: only the top layer's wall
+    /// steel melts and runs off, and the melt exchanges heat with the wall cells' own
+    /// temperatures). When true, molten wall steel of every layer runs off outside the stream,
+    /// and the melt running down meets the wall's face temperature (extrapolated from the
+    /// first two wall cells).
+    pub physical_runoff: bool,
 }
 
 impl Default for KerfParams {
@@ -131,7 +135,7 @@ impl Default for KerfParams {
             bridge_skin: 1.0e-3,
             oxygen_flow: 0.0,
             oxygen_use: 0.7,
-            runoff_all_layers: false,
+            physical_runoff: false,
         }
     }
 }
@@ -322,6 +326,11 @@ impl Kerf {
     /// Steel burnt so far, kg.
     pub fn burnt_mass(&self) -> f64 {
         self.burnt_mass
+    }
+
+    /// Frozen runoff collected and not yet used by a seal, m³.
+    pub fn frozen_volume(&self) -> f64 {
+        self.frozen.iter().sum()
     }
 
     /// Whether cell `i` is frozen melt re-sealing the kerf.
@@ -536,7 +545,7 @@ impl Kerf {
         let e_freeze = plate.tables().enthalpy(p.freeze);
         // The top edge melts under the flame ("too slow: top edge melts", notes); lower walls
         // only melt beside the front, where the stream takes the melt.
-        let layers = if p.runoff_all_layers { nz } else { nz.min(1) };
+        let layers = if p.physical_runoff { nz } else { nz.min(1) };
         for iz in 0..layers {
             for iy in 0..ny {
                 // Most of the layer is below the melting point: test that first, on the row's
@@ -588,10 +597,9 @@ impl Kerf {
                         continue;
                     };
                     for jz in iz + 1..nz {
-                        let Some(w) = self.kerf_wall(plate, sx, jz, toward_middle) else {
+                        let Some((w, e_wall)) = self.kerf_wall(plate, sx, jz, toward_middle) else {
                             continue; // nothing to touch in this layer: it falls freely
                         };
-                        let e_wall = plate.enthalpy_at(w);
                         let lost = (e - e_wall) * (1.0 - chill);
                         e -= lost;
                         plate.add_energy(w, lost);
@@ -605,21 +613,43 @@ impl Kerf {
         }
     }
 
-    /// The wall runoff at station `ix` touches in layer `iz`: the first solid cell
-    /// from the kerf's middle row outwards on the runoff's side.
+    /// The wall runoff at station `ix` touches in layer `iz` — the first solid cell from the
+    /// kerf's middle row outwards on the runoff's side — and the enthalpy the melt exchanges
+    /// heat with: the cell's own, or with `physical_runoff` that of the wall's face,
+    /// extrapolated linearly from the first two wall cells (the first cell's centre lies
+    /// `h/2` inside the wall, and the wall is hottest at its face; the face value converges
+    /// with the cell size where the cell's does not).
     fn kerf_wall(
         &self,
         plate: &Plate,
         ix: usize,
         iz: usize,
         side: std::cmp::Ordering,
-    ) -> Option<usize> {
+    ) -> Option<(usize, f64)> {
         let c = plate.center_row();
-        let solid = |y: usize| plate.index(ix, y, iz).filter(|&j| !plate.is_open(j));
-        match side {
+        let ny = plate.dims().1;
+        let solid = |y: usize| {
+            plate
+                .index(ix, y, iz)
+                .filter(|&j| !plate.is_open(j))
+                .map(|j| (y, j))
+        };
+        let (y, w) = match side {
             std::cmp::Ordering::Less => (0..=c).rev().find_map(solid),
-            _ => (c..plate.dims().1).find_map(solid),
+            _ => (c..ny).find_map(solid),
+        }?;
+        if !self.params.physical_runoff {
+            return Some((w, plate.enthalpy_at(w)));
         }
+        let beyond = match side {
+            std::cmp::Ordering::Less => y.checked_sub(1),
+            _ => (y + 1 < ny).then_some(y + 1),
+        };
+        let t1 = plate.temperature_at(w);
+        let t2 = beyond
+            .and_then(solid)
+            .map_or(t1, |(_, j)| plate.temperature_at(j));
+        Some((w, plate.tables().enthalpy(t1 + 0.5 * (t1 - t2))))
     }
 
     /// Frozen runoff collects in layer `iz` around station `ix`, spread along the kerf over
@@ -897,7 +927,7 @@ mod tests {
     #[test]
     fn lower_walls_run_off_only_when_every_layer_may() -> Result<(), SimError> {
         // A kerf through a 4-layer plate whose second layer is molten beside it, the top
-        // solid and cool: only `runoff_all_layers` lets that melt leave the wall.
+        // solid and cool: only `physical_runoff` lets that melt leave the wall.
         let run = |all: bool| -> Result<u64, SimError> {
             let mut plate = Plate::new(PlateParams {
                 length: 0.01,
@@ -922,7 +952,7 @@ mod tests {
             }
             let mut kerf = Kerf::new(
                 KerfParams {
-                    runoff_all_layers: all,
+                    physical_runoff: all,
                     ..KerfParams::default()
                 },
                 &plate,
@@ -981,6 +1011,47 @@ mod tests {
                 assert!(plate.index(ix, iy, iz).is_some_and(|i| !plate.is_open(i)));
             }
         }
+        Ok(())
+    }
+
+    #[test]
+    fn physical_runoff_meets_the_walls_face_temperature() -> Result<(), SimError> {
+        let mut plate = plate()?;
+        let (nx, ny, nz) = plate.dims();
+        let c = plate.center_row();
+        for iz in 0..nz {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let t = match iy.abs_diff(c) {
+                        2 => 1200.0,
+                        _ => 1000.0,
+                    };
+                    if let Some(i) = plate.index(ix, iy, iz) {
+                        plate.set_open(i, iy.abs_diff(c) <= 1, Some(t));
+                    }
+                }
+            }
+        }
+        let wall = plate.index(3, c + 2, 1);
+        let e = |t: f64| plate.tables().enthalpy(t);
+        let calibrated = Kerf::new(KerfParams::default(), &plate)?;
+        let (w, ew) = calibrated
+            .kerf_wall(&plate, 3, 1, std::cmp::Ordering::Greater)
+            .unwrap_or((0, 0.0));
+        assert_eq!((Some(w), ew), (wall, e(1200.0)));
+        let physical = Kerf::new(
+            KerfParams {
+                physical_runoff: true,
+                ..KerfParams::default()
+            },
+            &plate,
+        )?;
+        let (w, ew) = physical
+            .kerf_wall(&plate, 3, 1, std::cmp::Ordering::Greater)
+            .unwrap_or((0, 0.0));
+        // 1200 °C at the first cell's centre, 1000 at the next: 1300 °C at the face.
+        assert_eq!(Some(w), wall);
+        assert!((ew - e(1300.0)).abs() < 1e-6 * ew);
         Ok(())
     }
 }
