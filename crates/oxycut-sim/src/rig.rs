@@ -21,7 +21,7 @@ use crate::{
     camera::{CameraParams, Renderer},
     kerf::{CutOutcome, Jet, Kerf, KerfParams},
     positive,
-    thermal::{Flame, Plate, PlateParams},
+    thermal::{Flame, Plate, PlateParams, SuperStep},
     SimError,
 };
 use oxycut::{
@@ -29,6 +29,12 @@ use oxycut::{
     path::MotionCommand,
     vision::FrameView,
 };
+
+/// How far the explicit window of [`SimRig::advance`] reaches beyond the kerf's reach on each
+/// side, m: 3 mm, six cells of the default grid and ≈4 diffusion lengths `√(α·Δt)` of one
+/// frame (α ≤ 1.6e-5 m²/s), so that what the kerf does within a frame has not reached the
+/// window's edge, where the super-step takes over.
+const WINDOW_MARGIN: f64 = 3e-3;
 
 /// Everything the simulated rig needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -239,7 +245,12 @@ impl SimRig {
         (self.params.path_start + self.position, 0.0)
     }
 
-    /// Advances the physics by `duration` s at the current commands.
+    /// Advances the physics by `duration` s at the current commands: the kerf in sub-steps
+    /// within the thermal stability limit (the torch moving continuously), the plate's heat
+    /// balance on two time scales ([`Plate::advance_windowed`]): explicitly with the kerf in a
+    /// window around the jet's reach over the interval while it cuts (or has cut), in one
+    /// Runge–Kutta–Legendre super-step elsewhere and while the torch only preheats
+    /// (BENCHMARKS.md, "Issue 14 item 7 (session 5)").
     ///
     /// # Errors
     /// [`SimError::InvalidParameter`] for a negative or non-finite duration.
@@ -254,35 +265,84 @@ impl SimRig {
         }
         let c = self.controls.get();
         let ignition = self.params.kerf.ignition;
-        for _ in 0..n {
-            let (x, y) = (
-                self.params.path_start + self.position + 0.5 * c.speed * dt,
-                0.0,
-            );
-            let flame = Flame {
-                x,
-                y,
-                power: self.params.flame_power,
-                sigma: self.params.flame_sigma,
-            };
-            self.plate.step(dt, on_plate.then_some(&flame))?;
+        let x0 = self.params.path_start + self.position;
+        let t0 = self.t;
+        // The surface under the torch at each sub-step's end, before the interval: outside the
+        // window the plate is only known at both ends, so the ignition time is interpolated.
+        let watch = on_plate && self.ignition.is_none();
+        let surface_at = |plate: &Plate, k: usize| {
+            plate
+                .column_at(x0 + c.speed * dt * k as f64, 0.0)
+                .and_then(|(ix, iy)| plate.surface_temperature(ix, iy))
+        };
+        let before: Vec<Option<f64>> = if watch {
+            (1..=n).map(|k| surface_at(&self.plate, k)).collect()
+        } else {
+            Vec::new()
+        };
+        // The window: every column the kerf burns in over the interval (from `8·L_drag` behind
+        // the jet to `r_j` ahead), and `WINDOW_MARGIN` on both sides, where the field the kerf
+        // drives is not yet smooth. Until the first cut there is no kerf to resolve.
+        // Across the cut, the kerf reaches as far as the jet's exposure (`5·r_j`, φ < 4e-6) or
+        // the swept half-width, whichever is wider.
+        let kp = self.params.kerf;
+        let h = self.plate.params().cell;
+        let (nx, ny, _) = self.plate.dims();
+        let window = if on_plate && (c.oxygen || self.plate.any_open()) {
+            let lo = x0 - 8.0 * kp.drag_length - WINDOW_MARGIN;
+            let hi = x0 + c.speed * duration + kp.jet_radius + WINDOW_MARGIN;
+            let b = ((hi / h).ceil().max(0.0) as usize).min(nx);
+            let half = ((kp.swept_half_width.max(5.0 * kp.jet_radius) + WINDOW_MARGIN) / h)
+                .ceil()
+                .max(0.0) as usize;
+            let c = self.plate.center_row();
+            (
+                ((lo / h).floor().max(0.0) as usize).min(b)..b,
+                c.saturating_sub(half)..(c + half + 1).min(ny),
+            )
+        } else {
+            (0..0, 0..0)
+        };
+        let (speed, power, sigma) = (c.speed, self.params.flame_power, self.params.flame_sigma);
+        let flame_at = |t: f64| {
+            on_plate.then_some(Flame {
+                x: x0 + speed * t,
+                y: 0.0,
+                power,
+                sigma,
+            })
+        };
+        let (kerf, position, clock) = (&mut self.kerf, &mut self.position, &mut self.t);
+        let (path_start, oxygen) = (self.params.path_start, c.oxygen && on_plate);
+        let mut kerf_step = |plate: &mut Plate, _k: usize| -> Result<(), SimError> {
             let jet = Jet {
-                x,
-                y,
-                oxygen: c.oxygen && on_plate,
+                x: path_start + *position + 0.5 * speed * dt,
+                y: 0.0,
+                oxygen,
             };
-            self.t += dt;
-            self.kerf.step(&mut self.plate, dt, &jet)?;
-            self.position += c.speed * dt;
-            if on_plate && self.ignition.is_none() {
-                let (tx, ty) = self.torch_point();
-                let hot = self
-                    .plate
-                    .column_at(tx, ty)
-                    .and_then(|(ix, iy)| self.plate.surface_temperature(ix, iy))
-                    .is_some_and(|t| t >= ignition);
-                if hot {
-                    self.ignition = Some(self.t);
+            *clock += dt;
+            kerf.step(plate, dt, &jet)?;
+            *position += speed * dt;
+            Ok(())
+        };
+        self.plate.advance_windowed(
+            SuperStep::Rkl1,
+            duration,
+            n,
+            window,
+            &flame_at,
+            &mut kerf_step,
+        )?;
+        if watch {
+            for (k, t_before) in (1..=n).zip(before) {
+                let f = k as f64 / n as f64;
+                let t = match (t_before, surface_at(&self.plate, k)) {
+                    (Some(a), Some(b)) => Some(a + (b - a) * f),
+                    (a, b) => b.or(a),
+                };
+                if t.is_some_and(|t| t >= ignition) {
+                    self.ignition = Some(t0 + dt * k as f64);
+                    break;
                 }
             }
         }
