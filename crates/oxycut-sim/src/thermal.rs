@@ -931,7 +931,14 @@ impl Plate {
                     }
                 }
                 self.refresh_surfaces();
-                self.place_flame(flame_at((k as f64 + 0.5) * dt).as_ref());
+                // The sweep reads the flame in the window only, and (at the cell centre) so
+                // does the kerf.
+                let flame = flame_at((k as f64 + 0.5) * dt);
+                if self.params.surface == SurfaceModel::CellCentre {
+                    self.place_flame_within(flame.as_ref(), (a..b, ya..yb));
+                } else {
+                    self.place_flame(flame.as_ref());
+                }
                 self.sweep(Update::Euler(dt), Region::Inside { a, b, ya, yb, dt });
                 between(self, k)?;
                 // The sweep leaves the neighbours as set above: any change is the kerf's.
@@ -1401,6 +1408,20 @@ impl Plate {
         }
         if matches!(update, Update::Rate) {
             // Nothing changed.
+        } else if let Region::Outside { a, b, ya, yb, .. } = region {
+            // Most of the plate changed: the window's (unchanged) potentials into `phi_next`,
+            // then the swap.
+            for iz in 0..nz {
+                for iy in ya..yb.min(ny) {
+                    let cells = (iz * ny + iy) * nx + a..(iz * ny + iy) * nx + b.min(nx);
+                    if let (Some(to), Some(from)) =
+                        (phi_next.get_mut(cells.clone()), phi.get(cells))
+                    {
+                        to.copy_from_slice(from);
+                    }
+                }
+            }
+            std::mem::swap(phi, phi_next);
         } else if matches!(region, Region::All) {
             std::mem::swap(phi, phi_next);
         } else {
@@ -1426,6 +1447,16 @@ impl Plate {
     /// Where the preheat flame's flux `q(r) = P/(2πσ²)·exp(−r²/2σ²)` goes this step: into
     /// the topmost remaining cell of each column it reaches (within 4σ), J/(kg·s).
     fn place_flame(&mut self, flame: Option<&Flame>) {
+        self.place_flame_within(flame, (0..usize::MAX, 0..usize::MAX));
+    }
+
+    /// [`place_flame`](Self::place_flame) over the columns `cols` of the rows `rows` only (a
+    /// window's sub-step, whose sweep reads no other).
+    fn place_flame_within(
+        &mut self,
+        flame: Option<&Flame>,
+        (cols, rows): (std::ops::Range<usize>, std::ops::Range<usize>),
+    ) {
         let (nx, ny) = (self.nx, self.ny);
         let (lo, hi) = self.flame_cols;
         for iy in 0..ny {
@@ -1442,8 +1473,10 @@ impl Plate {
         let q0 = f.power / (std::f64::consts::TAU * f.sigma * f.sigma);
         let reach = 4.0 * f.sigma;
         let h = self.params.cell;
-        let lo_x = ((f.x - reach) / h).floor().max(0.0) as usize;
-        let hi_x = (((f.x + reach) / h).ceil().max(0.0) as usize).min(nx);
+        let lo_x = (((f.x - reach) / h).floor().max(0.0) as usize).max(cols.start);
+        let hi_x = (((f.x + reach) / h).ceil().max(0.0) as usize)
+            .min(nx)
+            .min(cols.end);
         // The Gaussian is separable: one exponential per row and per column, not per cell.
         let two_s2 = 2.0 * f.sigma * f.sigma;
         let mut gy = std::mem::take(&mut self.flame_gy);
@@ -1458,7 +1491,7 @@ impl Plate {
             let gx = (-dx2 / two_s2).exp();
             for (iy, &g) in gy.iter().enumerate() {
                 let (_, y) = self.cell_center(ix, iy);
-                if dx2 + (y - f.y).powi(2) > reach * reach {
+                if dx2 + (y - f.y).powi(2) > reach * reach || !rows.contains(&iy) {
                     continue;
                 }
                 let q = q0 * gx * g;
