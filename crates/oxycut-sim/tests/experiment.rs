@@ -218,3 +218,37 @@ fn the_thick_plate_has_a_window_of_good_speeds() {
         "0.375 in at 4 cm/s loses the pool: {mid_fast}"
     );
 }
+
+/// Issue 14 (session 5): on the grid-consistent configuration (1/16 in layers, the half-cell
+/// face, physical runoff) it is the oxygen supply that loses the fast cut on the thick plate
+/// (`v_max ∝ 1/d`): without a supply limit the 0.5 in plate cuts at 3.2 cm/s, with 3.5 m³/h it
+/// does not, while the 0.25 in plate still does.
+#[test]
+fn the_oxygen_supply_loses_the_fast_cut_on_the_thick_plate_only() {
+    let mut consistent = ExperimentParams::quick();
+    consistent.rig.plate.layers = 0;
+    consistent.rig.plate.surface = oxycut_sim::thermal::SurfaceModel::HalfCell;
+    consistent.rig.kerf.physical_runoff = true;
+    let mut supplied = consistent;
+    supplied.rig.kerf.oxygen_flow = 3.5;
+    let fast = |d: f64, p: &ExperimentParams| {
+        run_cut(d, Mode::Fast, p)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .summary
+            .success_ratio
+    };
+    let (unlimited, thin, thick) = std::thread::scope(|s| {
+        let unlimited = s.spawn(|| fast(0.5, &consistent));
+        let (thin, thick) = (fast(0.25, &supplied), fast(0.5, &supplied));
+        (
+            unlimited
+                .join()
+                .unwrap_or_else(|_| panic!("a cut panicked")),
+            thin,
+            thick,
+        )
+    });
+    assert!(unlimited >= 0.85, "0.5 in, no supply limit: {unlimited}");
+    assert!(thin >= 0.98, "0.25 in, 3.5 m³/h: {thin}");
+    assert!(thick < 0.5, "0.5 in, 3.5 m³/h: {thick}");
+}
