@@ -69,8 +69,11 @@ fn main() {
             .map(|_| {
                 s.spawn(|| {
                     let mut out = Vec::new();
-                    while let Some(&(d, v)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
-                        let idx = jobs.iter().position(|j| *j == (d, v)).unwrap_or(0);
+                    loop {
+                        let idx = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(&(d, v)) = jobs.get(idx) else {
+                            break;
+                        };
                         let r = match v {
                             Some(v) => run_cut_open_loop(d, OpenLoop::step(v), &p),
                             None => run_cut(d, Mode::Controlled, &p),

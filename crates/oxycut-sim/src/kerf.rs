@@ -779,6 +779,35 @@ mod tests {
         })
     }
 
+    /// A 10 × 6 mm plate, `thickness` thick in `layers` layers, with a 3-cell kerf open along
+    /// the middle row through every layer and each cell at `t(layer, rows from the middle)` °C.
+    fn kerf_plate(
+        layers: usize,
+        thickness: f64,
+        t: impl Fn(usize, usize) -> f64,
+    ) -> Result<Plate, SimError> {
+        let mut plate = Plate::new(PlateParams {
+            length: 0.01,
+            width: 0.006,
+            layers,
+            thickness,
+            ..PlateParams::default()
+        })?;
+        let (nx, ny, nz) = plate.dims();
+        let c = plate.center_row();
+        for iz in 0..nz {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    if let Some(i) = plate.index(ix, iy, iz) {
+                        let d = iy.abs_diff(c);
+                        plate.set_open(i, d <= 1, Some(t(iz, d)));
+                    }
+                }
+            }
+        }
+        Ok(plate)
+    }
+
     #[test]
     fn hot_steel_in_the_jet_burns_through_and_heats() -> Result<(), SimError> {
         let mut plate = plate()?;
@@ -820,28 +849,18 @@ mod tests {
     /// A kerf through a 4-layer plate with molten walls on top: over cold lower walls the
     /// runoff freezes and, volume for volume, seals the kerf; over hot walls it drains through.
     fn runoff_over(wall: f64) -> Result<(Kerf, Plate), SimError> {
-        let mut plate = Plate::new(PlateParams {
-            length: 0.01,
-            width: 0.006,
-            layers: 4,
-            thickness: 0.0127,
-            ..PlateParams::default()
-        })?;
-        let (nx, ny, nz) = plate.dims();
-        let c = plate.center_row();
-        let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
-        for iz in 0..nz {
-            for iy in 0..ny {
-                for ix in 0..nx {
-                    let Some(i) = plate.index(ix, iy, iz) else {
-                        continue;
-                    };
-                    let d = iy.abs_diff(c);
-                    let t = if iz == 0 && d <= 5 { 1510.0 } else { wall };
-                    plate.set_open(i, d <= 1, Some(t));
+        let mut plate = kerf_plate(
+            4,
+            0.0127,
+            |iz, d| {
+                if iz == 0 && d <= 5 {
+                    1510.0
+                } else {
+                    wall
                 }
-            }
-        }
+            },
+        )?;
+        let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
         let jet = Jet {
             x: -1.0,
             y: 0.0,
@@ -929,27 +948,17 @@ mod tests {
         // A kerf through a 4-layer plate whose second layer is molten beside it, the top
         // solid and cool: only `physical_runoff` lets that melt leave the wall.
         let run = |all: bool| -> Result<u64, SimError> {
-            let mut plate = Plate::new(PlateParams {
-                length: 0.01,
-                width: 0.006,
-                layers: 4,
-                thickness: 0.0127,
-                ..PlateParams::default()
-            })?;
-            let (nx, ny, nz) = plate.dims();
-            let c = plate.center_row();
-            for iz in 0..nz {
-                for iy in 0..ny {
-                    for ix in 0..nx {
-                        let Some(i) = plate.index(ix, iy, iz) else {
-                            continue;
-                        };
-                        let d = iy.abs_diff(c);
-                        let t = if iz == 1 && d <= 3 { 1510.0 } else { 800.0 };
-                        plate.set_open(i, d <= 1, Some(t));
+            let mut plate = kerf_plate(
+                4,
+                0.0127,
+                |iz, d| {
+                    if iz == 1 && d <= 3 {
+                        1510.0
+                    } else {
+                        800.0
                     }
-                }
-            }
+                },
+            )?;
             let mut kerf = Kerf::new(
                 KerfParams {
                     physical_runoff: all,
@@ -975,24 +984,8 @@ mod tests {
         // 16 layers of 0.79 mm under a 1 mm skin: melt freezing alternately into layers 5 and
         // 6 seals once the two together hold a skin across the 3-cell gap (8 parcels of
         // ½·h²·dz at the landing station), not when each layer alone would (16).
-        let mut plate = Plate::new(PlateParams {
-            length: 0.01,
-            width: 0.006,
-            layers: 16,
-            thickness: 0.0127,
-            ..PlateParams::default()
-        })?;
-        let (nx, ny, nz) = plate.dims();
-        let c = plate.center_row();
-        for iz in 0..nz {
-            for iy in 0..ny {
-                for ix in 0..nx {
-                    if let Some(i) = plate.index(ix, iy, iz) {
-                        plate.set_open(i, iy.abs_diff(c) <= 1, Some(800.0));
-                    }
-                }
-            }
-        }
+        let mut plate = kerf_plate(16, 0.0127, |_, _| 800.0)?;
+        let (nx, c) = (plate.dims().0, plate.center_row());
         let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
         let e = plate.tables().enthalpy(1300.0);
         let ix = nx / 2;
@@ -1016,22 +1009,8 @@ mod tests {
 
     #[test]
     fn physical_runoff_meets_the_walls_face_temperature() -> Result<(), SimError> {
-        let mut plate = plate()?;
-        let (nx, ny, nz) = plate.dims();
+        let plate = kerf_plate(4, 0.0127, |_, d| if d == 2 { 1200.0 } else { 1000.0 })?;
         let c = plate.center_row();
-        for iz in 0..nz {
-            for iy in 0..ny {
-                for ix in 0..nx {
-                    let t = match iy.abs_diff(c) {
-                        2 => 1200.0,
-                        _ => 1000.0,
-                    };
-                    if let Some(i) = plate.index(ix, iy, iz) {
-                        plate.set_open(i, iy.abs_diff(c) <= 1, Some(t));
-                    }
-                }
-            }
-        }
         let wall = plate.index(3, c + 2, 1);
         let e = |t: f64| plate.tables().enthalpy(t);
         let calibrated = Kerf::new(KerfParams::default(), &plate)?;
