@@ -808,8 +808,8 @@ impl Plate {
     /// fixed, surface losses) with [`SuperStep::Rkl1`] (first order in time, like the explicit
     /// step): `s` evaluations where
     /// [`advance`](Self::advance) needs `s²/2`, for any `duration` (a duration within the
-    /// explicit limit is one explicit step; one beyond [`MAX_STAGES`] stages several
-    /// super-steps). What changes the cells in between (the kerf) is applied outside it
+    /// explicit limit is one explicit step; one longer than 40 stages reach is split into
+    /// several super-steps). What changes the cells in between (the kerf) is applied outside it
     /// (operator splitting), so that it keeps its own time step.
     ///
     /// # Errors
