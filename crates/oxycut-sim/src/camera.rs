@@ -180,11 +180,13 @@ pub struct Renderer {
     surface: Vec<f64>,
     cols: Vec<Option<(usize, usize, f32)>>,
     rows: Vec<Option<(usize, usize, f32)>>,
-    /// Display columns / rows with a cell that can glow (scratch of `render_into`).
-    hot_x: Vec<bool>,
-    hot_y: Vec<bool>,
-    lit_x: Vec<bool>,
-    lit_y: Vec<bool>,
+    /// Scratch of `render_into`: per display row, the columns `x0..x1` holding its cells that
+    /// can glow without the flame; the column taps of the image columns on the plate; two
+    /// display rows interpolated along x, and which rows they are.
+    hulls: Vec<(usize, usize)>,
+    col_taps: Vec<(usize, usize, f32)>,
+    lines: [Vec<f32>; 2],
+    line_rows: [usize; 2],
     /// Below this display temperature a pixel without flame light is black, °C.
     dark_below: f32,
     /// Per pixel: the flame's weight (0 outside its horseshoe) and the PRNU factor, both
@@ -194,11 +196,6 @@ pub struct Renderer {
     /// Per image row: the columns `u0..u1` outside which the flame adds no light (empty when
     /// it does not reach the row).
     flame_spans: Vec<(usize, usize)>,
-    /// Scratch of `render_into`: per image column, whether its cells can glow under the flame
-    /// and elsewhere; the runs of columns that can glow elsewhere.
-    col_hot: Vec<bool>,
-    col_lit: Vec<bool>,
-    lit_runs: Vec<(usize, usize)>,
     /// Scratch of `render_into`: per lit channel, its byte in the image, mean signal × PRNU,
     /// noise draw and the resulting DN.
     noise_at: Vec<usize>,
@@ -296,17 +293,14 @@ impl Renderer {
             surface: Vec::new(),
             cols: Vec::new(),
             rows: Vec::new(),
-            hot_x: Vec::new(),
-            hot_y: Vec::new(),
-            lit_x: Vec::new(),
-            lit_y: Vec::new(),
+            hulls: Vec::new(),
+            col_taps: Vec::new(),
+            lines: [Vec::new(), Vec::new()],
+            line_rows: [usize::MAX; 2],
             dark_below,
             flame_weight: Vec::new(),
             prnu_factor: Vec::new(),
             flame_spans: Vec::new(),
-            col_hot: Vec::new(),
-            col_lit: Vec::new(),
-            lit_runs: Vec::new(),
             noise_at: Vec::new(),
             noise_mean: Vec::new(),
             noise_normal: Vec::new(),
@@ -384,86 +378,42 @@ impl Renderer {
         }));
         let ambient = plate.params().ambient as f32;
         self.refresh_fixed_layers(out.len() / 3, (u0, v0));
-        // Display columns and rows holding a cell that can glow, so that the cold part of the
-        // view costs one test per pixel. Exact: `mean_signal` is only read above 350 °C, and a
-        // pixel is dark (every channel < 0.3 DN) without the flame below `dark_below`; an
-        // interpolation between cells at or below a threshold stays at or below it, so a pixel
-        // is skipped only when all four of its cells are at or below the threshold that holds
-        // for it (`COLD` where the flame adds light, the dark limit elsewhere).
+        // Which pixels can show light. A pixel interpolates between at most four cells, and an
+        // interpolation between values at or below a threshold stays at or below it, so:
+        // * where the flame adds no light, a pixel all of whose cells are at or below `dark`
+        //   is black (every channel < 0.3 DN: `mean_signal` is only read above 350 °C, and
+        //   two kelvin under `dark_below` the table is < 0.3 DN on both sides of the lerp);
+        // * a pixel whose cells are at or below `COLD` gets no glow, only flame light.
+        // Per display row, the hull of the cells above `dark`: a pixel outside the hulls of
+        // both its rows is black unless the flame lights it, and every pixel of the flame's
+        // span is computed in full (a superset of the pixels the flame's test needs, which
+        // gives the same bytes: the glow it adds there is the one the test would skip, zero).
         const COLD: f32 = 349.0;
         let dark = self.dark_below.max(COLD);
-        for flags in [
-            &mut self.hot_x,
-            &mut self.hot_y,
-            &mut self.lit_x,
-            &mut self.lit_y,
-        ] {
-            flags.clear();
-        }
-        self.hot_x.resize(nx, false);
-        self.lit_x.resize(nx, false);
-        self.hot_y.resize(ny, false);
-        self.lit_y.resize(ny, false);
         let all_hot = ambient > COLD;
-        for (k, &t) in self.display.iter().enumerate() {
-            for (threshold, fx, fy) in [
-                (COLD, &mut self.hot_x, &mut self.hot_y),
-                (dark, &mut self.lit_x, &mut self.lit_y),
-            ] {
-                if t > threshold || all_hot || t.is_nan() {
-                    if let Some(x) = fx.get_mut(k % nx) {
-                        *x = true;
-                    }
-                    if let Some(y) = fy.get_mut(k / nx) {
-                        *y = true;
-                    }
-                }
+        let lit = |t: &f32| *t > dark || all_hot || t.is_nan();
+        self.hulls.clear();
+        self.hulls.extend(self.display.chunks(nx.max(1)).map(|row| {
+            match (row.iter().position(lit), row.iter().rposition(lit)) {
+                (Some(a), Some(b)) => (a, b + 1),
+                _ => (0, 0),
             }
-        }
-        let (hot_x, hot_y, lit_x, lit_y) = (&self.hot_x, &self.hot_y, &self.lit_x, &self.lit_y);
-        let hot = |tap: Option<(usize, usize, f32)>, flags: &[bool]| {
-            tap.is_some_and(|(i, j, _)| {
-                flags.get(i).copied().unwrap_or(true) || flags.get(j).copied().unwrap_or(true)
-            })
-        };
-        let display = &self.display;
-        let sample = |col: Option<(usize, usize, f32)>, row: Option<(usize, usize, f32)>| -> f32 {
-            let (Some((ix, jx, ax)), Some((iy, jy, ay))) = (col, row) else {
-                return ambient;
-            };
-            let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
-            let top = at(ix, iy) + (at(jx, iy) - at(ix, iy)) * ax;
-            let bottom = at(ix, jy) + (at(jx, jy) - at(ix, jy)) * ax;
-            top + (bottom - top) * ay
-        };
+        }));
+        // The image columns on the plate are one run (`taps` is monotone in the column), and
+        // along it both taps are non-decreasing: a display range maps to a run of columns.
+        let us0 = self.cols.iter().position(Option::is_some).unwrap_or(0);
+        self.col_taps.clear();
+        self.col_taps
+            .extend(self.cols.iter().skip(us0).map_while(|&c| c));
         let gain = 255.0 / p.full_well;
         let seed = self.seed ^ frame.wrapping_mul(0xA24B_AED4_963E_E407);
         let flame = p.flame;
         let width = p.width as usize;
         let (flame_weight, prnu_factor, flame_spans) =
             (&self.flame_weight, &self.prnu_factor, &self.flame_spans);
-        // Per image column: whether a cell it interpolates can glow where the flame adds light
-        // (`col_hot`) and elsewhere (`col_lit`), and the runs of `col_lit` columns.
-        let (col_hot, col_lit, lit_runs) =
-            (&mut self.col_hot, &mut self.col_lit, &mut self.lit_runs);
-        col_hot.clear();
-        col_hot.extend(self.cols.iter().map(|&c| hot(c, hot_x)));
-        col_lit.clear();
-        col_lit.extend(self.cols.iter().map(|&c| hot(c, lit_x)));
-        lit_runs.clear();
-        let mut start = None;
-        for (u, &lit) in col_lit.iter().chain([&false]).enumerate() {
-            match (lit, start) {
-                (true, None) => start = Some(u),
-                (false, Some(s0)) => {
-                    lit_runs.push((s0, u));
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        let (col_hot, col_lit, lit_runs) = (&*col_hot, &*col_lit, &*lit_runs);
-        let (cols, table) = (&self.cols, &self.table);
+        let (col_taps, hulls, table, display) =
+            (&self.col_taps, &self.hulls, &self.table, &self.display);
+        let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
         // Per lit pixel and channel (mean ≥ 0.3 DN): where its DN goes in the image, the mean
         // signal times the pixel's PRNU, and the standard normal number of its noise. The
         // sensor model then runs over these as flat arrays (below), a loop that vectorises.
@@ -475,24 +425,17 @@ impl Renderer {
         noise_at.clear();
         noise_mean.clear();
         noise_normal.clear();
-        let mut pixel = |v: usize, u: usize, row, row_hot: bool, row_lit: bool| {
-            let k = v * width + u;
-            let col = cols.get(u).copied().flatten();
+        // `t`: the interpolated display temperature (`None`: no glow, off the plate).
+        let mut pixel = |k: usize, t: Option<f32>| {
             let w = flame_weight.get(k).copied().unwrap_or(0.0);
-            let glows = if w != 0.0 {
-                row_hot && col_hot.get(u).copied().unwrap_or(false)
-            } else {
-                row_lit && col_lit.get(u).copied().unwrap_or(false)
-            };
-            let mut s = if glows {
-                let t = f64::from(sample(col, row));
-                if t > 350.0 {
-                    signal_at(table, t)
-                } else {
-                    [0.0; 3]
+            let mut s = match t {
+                Some(t) if f64::from(t) > 350.0 => {
+                    if w == 0.0 && t <= dark {
+                        return; // black (see above), without the lookup
+                    }
+                    signal_at(table, f64::from(t))
                 }
-            } else {
-                [0.0; 3]
+                _ => [0.0; 3],
             };
             // The flame's inner cones (additive light, fixed in the image).
             if w != 0.0 {
@@ -513,25 +456,62 @@ impl Renderer {
                 noise_normal.push(normal(hash(seed, k as u64, c as u64 + 1)));
             }
         };
+        // The display rows interpolated along x at every plate column of the image, two at a
+        // time (by parity: an image row reads rows `iy` and `iy + 1`), each computed once per
+        // frame instead of once per image row: the same operations as the bilinear formula's
+        // `top` and `bottom`, so the same values.
+        let (lines, line_rows) = (&mut self.lines, &mut self.line_rows);
+        *line_rows = [usize::MAX; 2];
         out.fill(0);
         for v in 0..p.height as usize {
-            let Some(&row) = self.rows.get(v) else {
-                continue;
-            };
-            let row_hot = hot(row, hot_y);
-            let row_lit = hot(row, lit_y);
-            // Only the flame's span of the line and, on a line that can glow, the runs of
-            // columns that can glow; every other pixel is black.
+            let row = self.rows.get(v).copied().flatten();
             let (f0, f1) = flame_spans.get(v).copied().unwrap_or((0, width));
-            for u in f0..f1 {
-                pixel(v, u, row, row_hot, row_lit);
-            }
-            if row_lit {
-                for &(s0, s1) in lit_runs {
-                    for u in (s0..s1.min(f0)).chain(s0.max(f1)..s1) {
-                        pixel(v, u, row, row_hot, row_lit);
+            let (mut a, mut b) = (0, 0);
+            if let Some((iy, jy, _)) = row {
+                let (h0, h1) = (
+                    hulls.get(iy).copied().unwrap_or((0, nx)),
+                    hulls.get(jy).copied().unwrap_or((0, nx)),
+                );
+                let (x0, x1) = match (h0.0 < h0.1, h1.0 < h1.1) {
+                    (true, true) => (h0.0.min(h1.0), h0.1.max(h1.1)),
+                    (true, false) => h0,
+                    (false, true) => h1,
+                    (false, false) => (0, 0),
+                };
+                if x0 < x1 {
+                    a = us0 + col_taps.partition_point(|&(_, j, _)| j < x0);
+                    b = us0 + col_taps.partition_point(|&(i, _, _)| i < x1);
+                }
+                if f0 < f1 || a < b {
+                    for y in [iy, jy] {
+                        if let (Some(line), Some(key)) =
+                            (lines.get_mut(y % 2), line_rows.get_mut(y % 2))
+                        {
+                            if *key != y {
+                                line.clear();
+                                line.extend(
+                                    col_taps.iter().map(|&(ix, jx, ax)| {
+                                        at(ix, y) + (at(jx, y) - at(ix, y)) * ax
+                                    }),
+                                );
+                                *key = y;
+                            }
+                        }
                     }
                 }
+            }
+            let row_lines =
+                row.and_then(|(iy, jy, ay)| Some((lines.get(iy % 2)?, lines.get(jy % 2)?, ay)));
+            let base = v * width;
+            // Only the flame's span of the line and the run of columns that can glow; every
+            // other pixel is black.
+            for u in (f0..f1).chain(a..b.min(f0)).chain(a.max(f1)..b) {
+                let t = row_lines.and_then(|(top, bottom, ay)| {
+                    let i = u.checked_sub(us0)?;
+                    let (top, bottom) = (*top.get(i)?, *bottom.get(i)?);
+                    Some(top + (bottom - top) * ay)
+                });
+                pixel(base + u, t);
             }
         }
         // Shot and read noise, gain and rounding (EMVA 1288 style), per lit channel.
