@@ -171,8 +171,9 @@ impl CameraParams {
 #[derive(Debug, Clone)]
 pub struct Renderer {
     params: CameraParams,
-    /// Mean DN per channel at each whole °C, 0..=3000.
+    /// Mean DN per channel at each whole °C, 0..=3000, and the same for the render's lookup.
     table: Vec<[f32; 3]>,
+    lerp: Vec<[[f64; 2]; 3]>,
     display: Vec<f32>,
     previous: Vec<f32>,
     /// Temperature of the exposed top face per column (NaN: cut through), and as read.
@@ -286,6 +287,7 @@ impl Renderer {
             .map_or(0.0, |t| t as f32 - 2.0);
         Ok(Self {
             params,
+            lerp: lerp_table(&table),
             table,
             display: Vec::new(),
             previous: Vec::new(),
@@ -411,8 +413,8 @@ impl Renderer {
         let width = p.width as usize;
         let (flame_weight, prnu_factor, flame_spans) =
             (&self.flame_weight, &self.prnu_factor, &self.flame_spans);
-        let (col_taps, hulls, table, display) =
-            (&self.col_taps, &self.hulls, &self.table, &self.display);
+        let (col_taps, hulls, lerp, display) =
+            (&self.col_taps, &self.hulls, &self.lerp, &self.display);
         let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
         // Per lit pixel and channel (mean ≥ 0.3 DN): where its DN goes in the image, the mean
         // signal times the pixel's PRNU, and the standard normal number of its noise. The
@@ -433,7 +435,7 @@ impl Renderer {
                     if w == 0.0 && t <= dark {
                         return; // black (see above), without the lookup
                     }
-                    signal_at(table, f64::from(t))
+                    signal_from(lerp, f64::from(t))
                 }
                 _ => [0.0; 3],
             };
@@ -516,22 +518,12 @@ impl Renderer {
         }
         // Shot and read noise, gain and rounding (EMVA 1288 style), per lit channel.
         let read2 = p.read_noise * p.read_noise;
-        self.noise_dn.clear();
-        self.noise_dn
-            .extend(
-                self.noise_mean
-                    .iter()
-                    .zip(&self.noise_normal)
-                    .map(|(&mean_prnu, &n)| {
-                        let electrons = mean_prnu / gain;
-                        let sigma = (electrons + read2).sqrt();
-                        let e = electrons + sigma * n;
-                        // Round half up (values ≥ 0 after the clamp; `as` truncates, no libm call).
-                        // (The clamped value is in [0, 255] or NaN: through i32 it converts to
-                        // the same byte with fewer saturation checks.)
-                        (e * gain + 0.5).clamp(0.0, 255.0) as i32 as u8
-                    }),
-            );
+        sensor_dn(
+            &self.noise_mean,
+            &self.noise_normal,
+            (gain, read2),
+            &mut self.noise_dn,
+        );
         let image: &mut [u8] = out;
         for (&at, &dn) in self.noise_at.iter().zip(&self.noise_dn) {
             if let Some(o) = image.get_mut(at) {
@@ -705,6 +697,82 @@ impl Renderer {
     }
 }
 
+/// The sensor's DN per lit channel from its mean signal × PRNU and its standard normal number
+/// (`(gain, read²)`): shot and read noise, gain, rounding half up and clipping to a byte.
+///
+/// A flat loop of divisions and square roots that vectorises; compiled twice and chosen once at
+/// run time (`multiversion`), because AVX2 holds four lanes where SSE2 holds two. The same
+/// IEEE operations in the same order in both (no contraction to FMA), so the same bytes.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+#[allow(
+    clippy::manual_clamp,
+    reason = "`clamp` keeps a NaN, which then needs `as`"
+)]
+fn sensor_dn(means: &[f64], normals: &[f64], (gain, read2): (f64, f64), out: &mut Vec<u8>) {
+    out.clear();
+    out.extend(means.iter().zip(normals).map(|(&mean_prnu, &n)| {
+        let electrons = mean_prnu / gain;
+        let sigma = (electrons + read2).sqrt();
+        let e = electrons + sigma * n;
+        // Round half up: `(y + 0.5)` clipped to [0, 255] and truncated, as
+        // `clamp(0.0, 255.0) as i32 as u8` did. `max` then `min` give the same value for every
+        // input (a NaN goes to 0 here as through the saturating `as` there), and `floor_byte`
+        // truncates without the `as`, which the compiler turns into one conversion at a time.
+        floor_byte((e * gain + 0.5).max(0.0).min(255.0))
+    }));
+}
+
+/// `y as u8` for `y` in [0, 255] (not NaN), in operations that vectorise with SSE2 alone.
+///
+/// Exact: in [2⁵², 2⁵³) the f64 spacing is 1, so `big = y + 2⁵²` is `2⁵² + r` with `r` the
+/// integer nearest `y` (no other rounding: both terms and the sum are exact but for that one),
+/// its low mantissa bits are `r` (≤ 255, so the low byte), and `r` is `⌊y⌋` or `⌊y⌋ + 1`, the
+/// latter exactly when `r > y`.
+#[inline(always)]
+fn floor_byte(y: f64) -> u8 {
+    const BIG: f64 = 4_503_599_627_370_496.0; // 2⁵²
+    let big = y + BIG;
+    // `as u8` keeps the low byte of the bits (truncation, by definition of `as`).
+    (big.to_bits() as u8).wrapping_sub(u8::from(big - BIG > y))
+}
+
+/// The emission table of [`signal_at`] in f64, each whole degree with the step to the next
+/// (`[a, b − a]` per channel, both computed as `signal_at` computes them), so that the
+/// render's lookup is a load, a multiply and an add per channel instead of two conversions
+/// and a subtraction more.
+fn lerp_table(table: &[[f32; 3]]) -> Vec<[[f64; 2]; 3]> {
+    table
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let next = table.get(i + 1);
+            [0, 1, 2].map(|c| {
+                let a = a.get(c).copied().map_or(0.0, f64::from);
+                // The last degree has no step: `signal_at` returns it as it is.
+                let d = next
+                    .and_then(|b| b.get(c))
+                    .map_or(0.0, |&b| f64::from(b) - a);
+                [a, d]
+            })
+        })
+        .collect()
+}
+
+/// [`signal_at`] from [`lerp_table`]: the same values to the bit.
+#[inline]
+fn signal_from(lerp: &[[[f64; 2]; 3]], t: f64) -> [f64; 3] {
+    let x = t.clamp(0.0, 3000.0);
+    let i = x as i32 as usize; // as in `signal_at`
+    let f = x - i as f64;
+    match lerp.get(i) {
+        // The last degree (3000 °C, f = 0) as it is, as `signal_at` returns it, not `a + 0·0`
+        // (which would turn a −0 into +0).
+        Some(&e) if i + 1 < lerp.len() => e.map(|[a, d]| a + d * f),
+        Some(&e) => e.map(|[a, _]| a),
+        None => [0.0; 3],
+    }
+}
+
 /// The emission table at `t` °C, linear between whole degrees (clamped to 0–3000 °C).
 #[inline]
 fn signal_at(table: &[[f32; 3]], t: f64) -> [f64; 3] {
@@ -785,6 +853,65 @@ mod tests {
                 b.map(f64::to_bits),
                 "{t} °C: {a:?} vs {b:?}"
             );
+        }
+    }
+
+    #[test]
+    fn the_render_lookup_gives_the_tables_values_to_the_bit() -> Result<(), SimError> {
+        let r = Renderer::new(CameraParams::default(), 0)?;
+        let lerp = lerp_table(&r.table);
+        let temps = (-40..=30_400).map(|k| f64::from(k) * 0.1).chain([
+            0.0,
+            -0.0,
+            2999.999,
+            3000.0,
+            3000.5,
+            1e9,
+            f64::NAN,
+            f64::INFINITY,
+        ]);
+        for t in temps {
+            assert_eq!(
+                signal_from(&lerp, t).map(f64::to_bits),
+                signal_at(&r.table, t).map(f64::to_bits),
+                "{t} °C"
+            );
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn the_sensor_pass_matches_its_formula_to_the_bit() {
+        let (gain, read2) = (255.0 / 10_000.0, 9.0);
+        // Means from black to past full well (the clip), normals of both signs.
+        let means: Vec<f64> = (0..1000).map(|k| f64::from(k) * 0.37).collect();
+        let normals: Vec<f64> = (0..1000).map(|k| normal(hash(5, k, 1))).collect();
+        let mut out = Vec::new();
+        sensor_dn(&means, &normals, (gain, read2), &mut out);
+        for ((&m, &n), &dn) in means.iter().zip(&normals).zip(&out) {
+            let electrons = m / gain;
+            let e = electrons + (electrons + read2).sqrt() * n;
+            assert_eq!(dn, (e * gain + 0.5).clamp(0.0, 255.0) as u8);
+        }
+    }
+
+    #[test]
+    #[allow(clippy::manual_clamp, reason = "the sensor pass's clip")]
+    fn floor_byte_truncates_like_as() {
+        let halves = (0..=510).map(|k| f64::from(k) * 0.5);
+        let near = (0..=255).flat_map(|k| {
+            let k = f64::from(k);
+            [
+                k.next_down(),
+                k.next_up(),
+                k + 0.5f64.next_down(),
+                k + 0.5f64.next_up(),
+            ]
+        });
+        let fine = (0..=255_000).map(|k| f64::from(k) * 1e-3);
+        for y in halves.chain(near).chain(fine).chain([0.0, -0.0, 255.0]) {
+            let y = y.max(0.0).min(255.0);
+            assert_eq!(floor_byte(y), y as u8, "{y}");
         }
     }
 
