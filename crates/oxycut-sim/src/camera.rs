@@ -197,12 +197,10 @@ pub struct Renderer {
     /// Per image row: the columns `u0..u1` outside which the flame adds no light (empty when
     /// it does not reach the row).
     flame_spans: Vec<(usize, usize)>,
-    /// Scratch of `render_into`: per lit channel, its byte in the image, mean signal × PRNU,
-    /// noise draw and the resulting DN.
-    noise_at: Vec<usize>,
-    noise_mean: Vec<f64>,
-    noise_normal: Vec<f64>,
-    noise_dn: Vec<u8>,
+    /// Scratch of `render_into`: per channel of a row's segment, mean signal × PRNU (NaN: not
+    /// drawn) and noise draw.
+    row_mean: Vec<f64>,
+    row_normal: Vec<f64>,
     seed: u64,
 }
 
@@ -303,10 +301,8 @@ impl Renderer {
             flame_weight: Vec::new(),
             prnu_factor: Vec::new(),
             flame_spans: Vec::new(),
-            noise_at: Vec::new(),
-            noise_mean: Vec::new(),
-            noise_normal: Vec::new(),
-            noise_dn: Vec::new(),
+            row_mean: Vec::new(),
+            row_normal: Vec::new(),
             seed,
         })
     }
@@ -416,24 +412,17 @@ impl Renderer {
         let (col_taps, hulls, lerp, display) =
             (&self.col_taps, &self.hulls, &self.lerp, &self.display);
         let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
-        // Per lit pixel and channel (mean ≥ 0.3 DN): where its DN goes in the image, the mean
-        // signal times the pixel's PRNU, and the standard normal number of its noise. The
-        // sensor model then runs over these as flat arrays (below), a loop that vectorises.
-        let (noise_at, noise_mean, noise_normal) = (
-            &mut self.noise_at,
-            &mut self.noise_mean,
-            &mut self.noise_normal,
-        );
-        noise_at.clear();
-        noise_mean.clear();
-        noise_normal.clear();
-        // `t`: the interpolated display temperature (`None`: no glow, off the plate).
-        let mut pixel = |k: usize, t: Option<f32>| {
+        let read2 = p.read_noise * p.read_noise;
+        // Per pixel, its channels' mean signal × PRNU, NaN where the mean is below the 0.3 DN a
+        // channel needs to be drawn (the sensor pass turns a NaN into 0, the black the image is
+        // filled with; a drawn channel's value is a number: a finite mean ≥ 0.3 times a finite
+        // factor). `t`: the interpolated display temperature (`None`: no glow, off the plate).
+        let signal = |k: usize, t: Option<f32>| -> [f64; 3] {
             let w = flame_weight.get(k).copied().unwrap_or(0.0);
             let mut s = match t {
                 Some(t) if f64::from(t) > 350.0 => {
                     if w == 0.0 && t <= dark {
-                        return; // black (see above), without the lookup
+                        return [f64::NAN; 3]; // black (see above), without the lookup
                     }
                     signal_from(lerp, f64::from(t))
                 }
@@ -445,18 +434,8 @@ impl Renderer {
                     *sc += fc * w;
                 }
             }
-            if s.iter().all(|&m| m < 0.3) {
-                return; // black, as the line was filled
-            }
             let prnu = prnu_factor.get(k).copied().unwrap_or(1.0);
-            for (c, &mean) in s.iter().enumerate() {
-                if mean < 0.3 {
-                    continue;
-                }
-                noise_at.push(3 * k + c);
-                noise_mean.push(mean * prnu);
-                noise_normal.push(normal(hash(seed, k as u64, c as u64 + 1)));
-            }
+            s.map(|mean| if mean < 0.3 { f64::NAN } else { mean * prnu })
         };
         // The display rows interpolated along x at every plate column of the image, two at a
         // time (by parity: an image row reads rows `iy` and `iy + 1`), each computed once per
@@ -464,7 +443,9 @@ impl Renderer {
         // `top` and `bottom`, so the same values.
         let (lines, line_rows) = (&mut self.lines, &mut self.line_rows);
         *line_rows = [usize::MAX; 2];
+        let (row_mean, row_normal) = (&mut self.row_mean, &mut self.row_normal);
         out.fill(0);
+        let image: &mut [u8] = out;
         for v in 0..p.height as usize {
             let row = self.rows.get(v).copied().flatten();
             let (f0, f1) = flame_spans.get(v).copied().unwrap_or((0, width));
@@ -505,29 +486,33 @@ impl Renderer {
             let row_lines =
                 row.and_then(|(iy, jy, ay)| Some((lines.get(iy % 2)?, lines.get(jy % 2)?, ay)));
             let base = v * width;
-            // Only the flame's span of the line and the run of columns that can glow; every
-            // other pixel is black.
-            for u in (f0..f1).chain(a..b.min(f0)).chain(a.max(f1)..b) {
+            // Only the flame's span of the line and the run of columns that can glow, as one
+            // segment (the columns between them, if any, give black: a superset, as above);
+            // every other pixel is black.
+            let (lo, hi) = match (f0 < f1, a < b) {
+                (true, true) => (f0.min(a), f1.max(b)),
+                (true, false) => (f0, f1),
+                (false, true) => (a, b),
+                (false, false) => continue,
+            };
+            row_mean.clear();
+            row_normal.clear();
+            for u in lo..hi {
                 let t = row_lines.and_then(|(top, bottom, ay)| {
                     let i = u.checked_sub(us0)?;
                     let (top, bottom) = (*top.get(i)?, *bottom.get(i)?);
                     Some(top + (bottom - top) * ay)
                 });
-                pixel(base + u, t);
+                let k = base + u;
+                row_mean.extend(signal(k, t));
+                // Each channel's noise draw, fixed by the seed, frame, pixel and channel (so
+                // the same whether the channel is drawn or not).
+                row_normal.extend([1, 2, 3].map(|c| normal(hash(seed, k as u64, c))));
             }
-        }
-        // Shot and read noise, gain and rounding (EMVA 1288 style), per lit channel.
-        let read2 = p.read_noise * p.read_noise;
-        sensor_dn(
-            &self.noise_mean,
-            &self.noise_normal,
-            (gain, read2),
-            &mut self.noise_dn,
-        );
-        let image: &mut [u8] = out;
-        for (&at, &dn) in self.noise_at.iter().zip(&self.noise_dn) {
-            if let Some(o) = image.get_mut(at) {
-                *o = dn;
+            // Shot and read noise, gain and rounding (EMVA 1288 style), straight into the
+            // segment's bytes.
+            if let Some(bytes) = image.get_mut(3 * (base + lo)..3 * (base + hi)) {
+                sensor_dn(row_mean, row_normal, (gain, read2), bytes);
             }
         }
         if cutting {
@@ -697,8 +682,9 @@ impl Renderer {
     }
 }
 
-/// The sensor's DN per lit channel from its mean signal × PRNU and its standard normal number
-/// (`(gain, read²)`): shot and read noise, gain, rounding half up and clipping to a byte.
+/// The sensor's DN per channel from its mean signal × PRNU and its standard normal number
+/// (`(gain, read²)`): shot and read noise, gain, rounding half up and clipping to a byte; a NaN
+/// mean (a channel not drawn) gives 0.
 ///
 /// A flat loop of divisions and square roots that vectorises; compiled twice and chosen once at
 /// run time (`multiversion`), because AVX2 holds four lanes where SSE2 holds two. The same
@@ -708,9 +694,8 @@ impl Renderer {
     clippy::manual_clamp,
     reason = "`clamp` keeps a NaN, which then needs `as`"
 )]
-fn sensor_dn(means: &[f64], normals: &[f64], (gain, read2): (f64, f64), out: &mut Vec<u8>) {
-    out.clear();
-    out.extend(means.iter().zip(normals).map(|(&mean_prnu, &n)| {
+fn sensor_dn(means: &[f64], normals: &[f64], (gain, read2): (f64, f64), out: &mut [u8]) {
+    for ((o, &mean_prnu), &n) in out.iter_mut().zip(means).zip(normals) {
         let electrons = mean_prnu / gain;
         let sigma = (electrons + read2).sqrt();
         let e = electrons + sigma * n;
@@ -718,8 +703,8 @@ fn sensor_dn(means: &[f64], normals: &[f64], (gain, read2): (f64, f64), out: &mu
         // `clamp(0.0, 255.0) as i32 as u8` did. `max` then `min` give the same value for every
         // input (a NaN goes to 0 here as through the saturating `as` there), and `floor_byte`
         // truncates without the `as`, which the compiler turns into one conversion at a time.
-        floor_byte((e * gain + 0.5).max(0.0).min(255.0))
-    }));
+        *o = floor_byte((e * gain + 0.5).max(0.0).min(255.0));
+    }
 }
 
 /// `y as u8` for `y` in [0, 255] (not NaN), in operations that vectorise with SSE2 alone.
@@ -886,8 +871,11 @@ mod tests {
         // Means from black to past full well (the clip), normals of both signs.
         let means: Vec<f64> = (0..1000).map(|k| f64::from(k) * 0.37).collect();
         let normals: Vec<f64> = (0..1000).map(|k| normal(hash(5, k, 1))).collect();
-        let mut out = Vec::new();
+        let mut out = vec![7; means.len()];
         sensor_dn(&means, &normals, (gain, read2), &mut out);
+        let mut nan = [7];
+        sensor_dn(&[f64::NAN], &[0.5], (gain, read2), &mut nan);
+        assert_eq!(nan, [0]);
         for ((&m, &n), &dn) in means.iter().zip(&normals).zip(&out) {
             let electrons = m / gain;
             let e = electrons + (electrons + read2).sqrt() * n;
