@@ -171,8 +171,9 @@ impl CameraParams {
 #[derive(Debug, Clone)]
 pub struct Renderer {
     params: CameraParams,
-    /// Mean DN per channel at each whole °C, 0..=3000.
+    /// Mean DN per channel at each whole °C, 0..=3000, and the same for the render's lookup.
     table: Vec<[f32; 3]>,
+    lerp: Vec<[[f64; 2]; 3]>,
     display: Vec<f32>,
     previous: Vec<f32>,
     /// Temperature of the exposed top face per column (NaN: cut through), and as read.
@@ -180,11 +181,13 @@ pub struct Renderer {
     surface: Vec<f64>,
     cols: Vec<Option<(usize, usize, f32)>>,
     rows: Vec<Option<(usize, usize, f32)>>,
-    /// Display columns / rows with a cell that can glow (scratch of `render_into`).
-    hot_x: Vec<bool>,
-    hot_y: Vec<bool>,
-    lit_x: Vec<bool>,
-    lit_y: Vec<bool>,
+    /// Scratch of `render_into`: per display row, the columns `x0..x1` holding its cells that
+    /// can glow without the flame; the column taps of the image columns on the plate; two
+    /// display rows interpolated along x, and which rows they are.
+    hulls: Vec<(usize, usize)>,
+    col_taps: Vec<(usize, usize, f32)>,
+    lines: [Vec<f32>; 2],
+    line_rows: [usize; 2],
     /// Below this display temperature a pixel without flame light is black, °C.
     dark_below: f32,
     /// Per pixel: the flame's weight (0 outside its horseshoe) and the PRNU factor, both
@@ -194,17 +197,10 @@ pub struct Renderer {
     /// Per image row: the columns `u0..u1` outside which the flame adds no light (empty when
     /// it does not reach the row).
     flame_spans: Vec<(usize, usize)>,
-    /// Scratch of `render_into`: per image column, whether its cells can glow under the flame
-    /// and elsewhere; the runs of columns that can glow elsewhere.
-    col_hot: Vec<bool>,
-    col_lit: Vec<bool>,
-    lit_runs: Vec<(usize, usize)>,
-    /// Scratch of `render_into`: per lit channel, its byte in the image, mean signal × PRNU,
-    /// noise draw and the resulting DN.
-    noise_at: Vec<usize>,
-    noise_mean: Vec<f64>,
-    noise_normal: Vec<f64>,
-    noise_dn: Vec<u8>,
+    /// Scratch of `render_into`: per channel of a row's segment, mean signal × PRNU (NaN: not
+    /// drawn) and noise draw.
+    row_mean: Vec<f64>,
+    row_normal: Vec<f64>,
     seed: u64,
 }
 
@@ -289,6 +285,7 @@ impl Renderer {
             .map_or(0.0, |t| t as f32 - 2.0);
         Ok(Self {
             params,
+            lerp: lerp_table(&table),
             table,
             display: Vec::new(),
             previous: Vec::new(),
@@ -296,21 +293,16 @@ impl Renderer {
             surface: Vec::new(),
             cols: Vec::new(),
             rows: Vec::new(),
-            hot_x: Vec::new(),
-            hot_y: Vec::new(),
-            lit_x: Vec::new(),
-            lit_y: Vec::new(),
+            hulls: Vec::new(),
+            col_taps: Vec::new(),
+            lines: [Vec::new(), Vec::new()],
+            line_rows: [usize::MAX; 2],
             dark_below,
             flame_weight: Vec::new(),
             prnu_factor: Vec::new(),
             flame_spans: Vec::new(),
-            col_hot: Vec::new(),
-            col_lit: Vec::new(),
-            lit_runs: Vec::new(),
-            noise_at: Vec::new(),
-            noise_mean: Vec::new(),
-            noise_normal: Vec::new(),
-            noise_dn: Vec::new(),
+            row_mean: Vec::new(),
+            row_normal: Vec::new(),
             seed,
         })
     }
@@ -384,115 +376,57 @@ impl Renderer {
         }));
         let ambient = plate.params().ambient as f32;
         self.refresh_fixed_layers(out.len() / 3, (u0, v0));
-        // Display columns and rows holding a cell that can glow, so that the cold part of the
-        // view costs one test per pixel. Exact: `mean_signal` is only read above 350 °C, and a
-        // pixel is dark (every channel < 0.3 DN) without the flame below `dark_below`; an
-        // interpolation between cells at or below a threshold stays at or below it, so a pixel
-        // is skipped only when all four of its cells are at or below the threshold that holds
-        // for it (`COLD` where the flame adds light, the dark limit elsewhere).
+        // Which pixels can show light. A pixel interpolates between at most four cells, and an
+        // interpolation between values at or below a threshold stays at or below it, so:
+        // * where the flame adds no light, a pixel all of whose cells are at or below `dark`
+        //   is black (every channel < 0.3 DN: `mean_signal` is only read above 350 °C, and
+        //   two kelvin under `dark_below` the table is < 0.3 DN on both sides of the lerp);
+        // * a pixel whose cells are at or below `COLD` gets no glow, only flame light.
+        // Per display row, the hull of the cells above `dark`: a pixel outside the hulls of
+        // both its rows is black unless the flame lights it, and every pixel of the flame's
+        // span is computed in full (a superset of the pixels the flame's test needs, which
+        // gives the same bytes: the glow it adds there is the one the test would skip, zero).
         const COLD: f32 = 349.0;
         let dark = self.dark_below.max(COLD);
-        for flags in [
-            &mut self.hot_x,
-            &mut self.hot_y,
-            &mut self.lit_x,
-            &mut self.lit_y,
-        ] {
-            flags.clear();
-        }
-        self.hot_x.resize(nx, false);
-        self.lit_x.resize(nx, false);
-        self.hot_y.resize(ny, false);
-        self.lit_y.resize(ny, false);
         let all_hot = ambient > COLD;
-        for (k, &t) in self.display.iter().enumerate() {
-            for (threshold, fx, fy) in [
-                (COLD, &mut self.hot_x, &mut self.hot_y),
-                (dark, &mut self.lit_x, &mut self.lit_y),
-            ] {
-                if t > threshold || all_hot || t.is_nan() {
-                    if let Some(x) = fx.get_mut(k % nx) {
-                        *x = true;
-                    }
-                    if let Some(y) = fy.get_mut(k / nx) {
-                        *y = true;
-                    }
-                }
+        let lit = |t: &f32| *t > dark || all_hot || t.is_nan();
+        self.hulls.clear();
+        self.hulls.extend(self.display.chunks(nx.max(1)).map(|row| {
+            match (row.iter().position(lit), row.iter().rposition(lit)) {
+                (Some(a), Some(b)) => (a, b + 1),
+                _ => (0, 0),
             }
-        }
-        let (hot_x, hot_y, lit_x, lit_y) = (&self.hot_x, &self.hot_y, &self.lit_x, &self.lit_y);
-        let hot = |tap: Option<(usize, usize, f32)>, flags: &[bool]| {
-            tap.is_some_and(|(i, j, _)| {
-                flags.get(i).copied().unwrap_or(true) || flags.get(j).copied().unwrap_or(true)
-            })
-        };
-        let display = &self.display;
-        let sample = |col: Option<(usize, usize, f32)>, row: Option<(usize, usize, f32)>| -> f32 {
-            let (Some((ix, jx, ax)), Some((iy, jy, ay))) = (col, row) else {
-                return ambient;
-            };
-            let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
-            let top = at(ix, iy) + (at(jx, iy) - at(ix, iy)) * ax;
-            let bottom = at(ix, jy) + (at(jx, jy) - at(ix, jy)) * ax;
-            top + (bottom - top) * ay
-        };
+        }));
+        // The image columns on the plate are one run (`taps` is monotone in the column), and
+        // along it both taps are non-decreasing: a display range maps to a run of columns.
+        let us0 = self.cols.iter().position(Option::is_some).unwrap_or(0);
+        self.col_taps.clear();
+        self.col_taps
+            .extend(self.cols.iter().skip(us0).map_while(|&c| c));
         let gain = 255.0 / p.full_well;
         let seed = self.seed ^ frame.wrapping_mul(0xA24B_AED4_963E_E407);
         let flame = p.flame;
         let width = p.width as usize;
         let (flame_weight, prnu_factor, flame_spans) =
             (&self.flame_weight, &self.prnu_factor, &self.flame_spans);
-        // Per image column: whether a cell it interpolates can glow where the flame adds light
-        // (`col_hot`) and elsewhere (`col_lit`), and the runs of `col_lit` columns.
-        let (col_hot, col_lit, lit_runs) =
-            (&mut self.col_hot, &mut self.col_lit, &mut self.lit_runs);
-        col_hot.clear();
-        col_hot.extend(self.cols.iter().map(|&c| hot(c, hot_x)));
-        col_lit.clear();
-        col_lit.extend(self.cols.iter().map(|&c| hot(c, lit_x)));
-        lit_runs.clear();
-        let mut start = None;
-        for (u, &lit) in col_lit.iter().chain([&false]).enumerate() {
-            match (lit, start) {
-                (true, None) => start = Some(u),
-                (false, Some(s0)) => {
-                    lit_runs.push((s0, u));
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        let (col_hot, col_lit, lit_runs) = (&*col_hot, &*col_lit, &*lit_runs);
-        let (cols, table) = (&self.cols, &self.table);
-        // Per lit pixel and channel (mean ≥ 0.3 DN): where its DN goes in the image, the mean
-        // signal times the pixel's PRNU, and the standard normal number of its noise. The
-        // sensor model then runs over these as flat arrays (below), a loop that vectorises.
-        let (noise_at, noise_mean, noise_normal) = (
-            &mut self.noise_at,
-            &mut self.noise_mean,
-            &mut self.noise_normal,
-        );
-        noise_at.clear();
-        noise_mean.clear();
-        noise_normal.clear();
-        let mut pixel = |v: usize, u: usize, row, row_hot: bool, row_lit: bool| {
-            let k = v * width + u;
-            let col = cols.get(u).copied().flatten();
+        let (col_taps, hulls, lerp, display) =
+            (&self.col_taps, &self.hulls, &self.lerp, &self.display);
+        let at = |x: usize, y: usize| display.get(y * nx + x).copied().unwrap_or(ambient);
+        let read2 = p.read_noise * p.read_noise;
+        // Per pixel, its channels' mean signal × PRNU, NaN where the mean is below the 0.3 DN a
+        // channel needs to be drawn (the sensor pass turns a NaN into 0, the black the image is
+        // filled with; a drawn channel's value is a number: a finite mean ≥ 0.3 times a finite
+        // factor). `t`: the interpolated display temperature (`None`: no glow, off the plate).
+        let signal = |k: usize, t: Option<f32>| -> [f64; 3] {
             let w = flame_weight.get(k).copied().unwrap_or(0.0);
-            let glows = if w != 0.0 {
-                row_hot && col_hot.get(u).copied().unwrap_or(false)
-            } else {
-                row_lit && col_lit.get(u).copied().unwrap_or(false)
-            };
-            let mut s = if glows {
-                let t = f64::from(sample(col, row));
-                if t > 350.0 {
-                    signal_at(table, t)
-                } else {
-                    [0.0; 3]
+            let mut s = match t {
+                Some(t) if f64::from(t) > 350.0 => {
+                    if w == 0.0 && t <= dark {
+                        return [f64::NAN; 3]; // black (see above), without the lookup
+                    }
+                    signal_from(lerp, f64::from(t))
                 }
-            } else {
-                [0.0; 3]
+                _ => [0.0; 3],
             };
             // The flame's inner cones (additive light, fixed in the image).
             if w != 0.0 {
@@ -500,62 +434,85 @@ impl Renderer {
                     *sc += fc * w;
                 }
             }
-            if s.iter().all(|&m| m < 0.3) {
-                return; // black, as the line was filled
-            }
             let prnu = prnu_factor.get(k).copied().unwrap_or(1.0);
-            for (c, &mean) in s.iter().enumerate() {
-                if mean < 0.3 {
-                    continue;
-                }
-                noise_at.push(3 * k + c);
-                noise_mean.push(mean * prnu);
-                noise_normal.push(normal(hash(seed, k as u64, c as u64 + 1)));
-            }
+            s.map(|mean| if mean < 0.3 { f64::NAN } else { mean * prnu })
         };
+        // The display rows interpolated along x at every plate column of the image, two at a
+        // time (by parity: an image row reads rows `iy` and `iy + 1`), each computed once per
+        // frame instead of once per image row: the same operations as the bilinear formula's
+        // `top` and `bottom`, so the same values.
+        let (lines, line_rows) = (&mut self.lines, &mut self.line_rows);
+        *line_rows = [usize::MAX; 2];
+        let (row_mean, row_normal) = (&mut self.row_mean, &mut self.row_normal);
         out.fill(0);
+        let image: &mut [u8] = out;
         for v in 0..p.height as usize {
-            let Some(&row) = self.rows.get(v) else {
-                continue;
-            };
-            let row_hot = hot(row, hot_y);
-            let row_lit = hot(row, lit_y);
-            // Only the flame's span of the line and, on a line that can glow, the runs of
-            // columns that can glow; every other pixel is black.
+            let row = self.rows.get(v).copied().flatten();
             let (f0, f1) = flame_spans.get(v).copied().unwrap_or((0, width));
-            for u in f0..f1 {
-                pixel(v, u, row, row_hot, row_lit);
-            }
-            if row_lit {
-                for &(s0, s1) in lit_runs {
-                    for u in (s0..s1.min(f0)).chain(s0.max(f1)..s1) {
-                        pixel(v, u, row, row_hot, row_lit);
+            let (mut a, mut b) = (0, 0);
+            if let Some((iy, jy, _)) = row {
+                let (h0, h1) = (
+                    hulls.get(iy).copied().unwrap_or((0, nx)),
+                    hulls.get(jy).copied().unwrap_or((0, nx)),
+                );
+                let (x0, x1) = match (h0.0 < h0.1, h1.0 < h1.1) {
+                    (true, true) => (h0.0.min(h1.0), h0.1.max(h1.1)),
+                    (true, false) => h0,
+                    (false, true) => h1,
+                    (false, false) => (0, 0),
+                };
+                if x0 < x1 {
+                    a = us0 + col_taps.partition_point(|&(_, j, _)| j < x0);
+                    b = us0 + col_taps.partition_point(|&(i, _, _)| i < x1);
+                }
+                if f0 < f1 || a < b {
+                    for y in [iy, jy] {
+                        if let (Some(line), Some(key)) =
+                            (lines.get_mut(y % 2), line_rows.get_mut(y % 2))
+                        {
+                            if *key != y {
+                                line.clear();
+                                line.extend(
+                                    col_taps.iter().map(|&(ix, jx, ax)| {
+                                        at(ix, y) + (at(jx, y) - at(ix, y)) * ax
+                                    }),
+                                );
+                                *key = y;
+                            }
+                        }
                     }
                 }
             }
-        }
-        // Shot and read noise, gain and rounding (EMVA 1288 style), per lit channel.
-        let read2 = p.read_noise * p.read_noise;
-        self.noise_dn.clear();
-        self.noise_dn
-            .extend(
-                self.noise_mean
-                    .iter()
-                    .zip(&self.noise_normal)
-                    .map(|(&mean_prnu, &n)| {
-                        let electrons = mean_prnu / gain;
-                        let sigma = (electrons + read2).sqrt();
-                        let e = electrons + sigma * n;
-                        // Round half up (values ≥ 0 after the clamp; `as` truncates, no libm call).
-                        // (The clamped value is in [0, 255] or NaN: through i32 it converts to
-                        // the same byte with fewer saturation checks.)
-                        (e * gain + 0.5).clamp(0.0, 255.0) as i32 as u8
-                    }),
-            );
-        let image: &mut [u8] = out;
-        for (&at, &dn) in self.noise_at.iter().zip(&self.noise_dn) {
-            if let Some(o) = image.get_mut(at) {
-                *o = dn;
+            let row_lines =
+                row.and_then(|(iy, jy, ay)| Some((lines.get(iy % 2)?, lines.get(jy % 2)?, ay)));
+            let base = v * width;
+            // Only the flame's span of the line and the run of columns that can glow, as one
+            // segment (the columns between them, if any, give black: a superset, as above);
+            // every other pixel is black.
+            let (lo, hi) = match (f0 < f1, a < b) {
+                (true, true) => (f0.min(a), f1.max(b)),
+                (true, false) => (f0, f1),
+                (false, true) => (a, b),
+                (false, false) => continue,
+            };
+            row_mean.clear();
+            row_normal.clear();
+            for u in lo..hi {
+                let t = row_lines.and_then(|(top, bottom, ay)| {
+                    let i = u.checked_sub(us0)?;
+                    let (top, bottom) = (*top.get(i)?, *bottom.get(i)?);
+                    Some(top + (bottom - top) * ay)
+                });
+                let k = base + u;
+                row_mean.extend(signal(k, t));
+                // Each channel's noise draw, fixed by the seed, frame, pixel and channel (so
+                // the same whether the channel is drawn or not).
+                row_normal.extend([1, 2, 3].map(|c| normal(hash(seed, k as u64, c))));
+            }
+            // Shot and read noise, gain and rounding (EMVA 1288 style), straight into the
+            // segment's bytes.
+            if let Some(bytes) = image.get_mut(3 * (base + lo)..3 * (base + hi)) {
+                sensor_dn(row_mean, row_normal, (gain, read2), bytes);
             }
         }
         if cutting {
@@ -725,6 +682,82 @@ impl Renderer {
     }
 }
 
+/// The sensor's DN per channel from its mean signal × PRNU and its standard normal number
+/// (`(gain, read²)`): shot and read noise, gain, rounding half up and clipping to a byte; a NaN
+/// mean (a channel not drawn) gives 0.
+///
+/// A flat loop of divisions and square roots that vectorises; compiled twice and chosen once at
+/// run time (`multiversion`), because AVX2 holds four lanes where SSE2 holds two. The same
+/// IEEE operations in the same order in both (no contraction to FMA), so the same bytes.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+#[allow(
+    clippy::manual_clamp,
+    reason = "`clamp` keeps a NaN, which then needs `as`"
+)]
+fn sensor_dn(means: &[f64], normals: &[f64], (gain, read2): (f64, f64), out: &mut [u8]) {
+    for ((o, &mean_prnu), &n) in out.iter_mut().zip(means).zip(normals) {
+        let electrons = mean_prnu / gain;
+        let sigma = (electrons + read2).sqrt();
+        let e = electrons + sigma * n;
+        // Round half up: `(y + 0.5)` clipped to [0, 255] and truncated, as
+        // `clamp(0.0, 255.0) as i32 as u8` did. `max` then `min` give the same value for every
+        // input (a NaN goes to 0 here as through the saturating `as` there), and `floor_byte`
+        // truncates without the `as`, which the compiler turns into one conversion at a time.
+        *o = floor_byte((e * gain + 0.5).max(0.0).min(255.0));
+    }
+}
+
+/// `y as u8` for `y` in [0, 255] (not NaN), in operations that vectorise with SSE2 alone.
+///
+/// Exact: in [2⁵², 2⁵³) the f64 spacing is 1, so `big = y + 2⁵²` is `2⁵² + r` with `r` the
+/// integer nearest `y` (no other rounding: both terms and the sum are exact but for that one),
+/// its low mantissa bits are `r` (≤ 255, so the low byte), and `r` is `⌊y⌋` or `⌊y⌋ + 1`, the
+/// latter exactly when `r > y`.
+#[inline(always)]
+fn floor_byte(y: f64) -> u8 {
+    const BIG: f64 = 4_503_599_627_370_496.0; // 2⁵²
+    let big = y + BIG;
+    // `as u8` keeps the low byte of the bits (truncation, by definition of `as`).
+    (big.to_bits() as u8).wrapping_sub(u8::from(big - BIG > y))
+}
+
+/// The emission table of [`signal_at`] in f64, each whole degree with the step to the next
+/// (`[a, b − a]` per channel, both computed as `signal_at` computes them), so that the
+/// render's lookup is a load, a multiply and an add per channel instead of two conversions
+/// and a subtraction more.
+fn lerp_table(table: &[[f32; 3]]) -> Vec<[[f64; 2]; 3]> {
+    table
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let next = table.get(i + 1);
+            [0, 1, 2].map(|c| {
+                let a = a.get(c).copied().map_or(0.0, f64::from);
+                // The last degree has no step: `signal_at` returns it as it is.
+                let d = next
+                    .and_then(|b| b.get(c))
+                    .map_or(0.0, |&b| f64::from(b) - a);
+                [a, d]
+            })
+        })
+        .collect()
+}
+
+/// [`signal_at`] from [`lerp_table`]: the same values to the bit.
+#[inline]
+fn signal_from(lerp: &[[[f64; 2]; 3]], t: f64) -> [f64; 3] {
+    let x = t.clamp(0.0, 3000.0);
+    let i = x as i32 as usize; // as in `signal_at`
+    let f = x - i as f64;
+    match lerp.get(i) {
+        // The last degree (3000 °C, f = 0) as it is, as `signal_at` returns it, not `a + 0·0`
+        // (which would turn a −0 into +0).
+        Some(&e) if i + 1 < lerp.len() => e.map(|[a, d]| a + d * f),
+        Some(&e) => e.map(|[a, _]| a),
+        None => [0.0; 3],
+    }
+}
+
 /// The emission table at `t` °C, linear between whole degrees (clamped to 0–3000 °C).
 #[inline]
 fn signal_at(table: &[[f32; 3]], t: f64) -> [f64; 3] {
@@ -805,6 +838,68 @@ mod tests {
                 b.map(f64::to_bits),
                 "{t} °C: {a:?} vs {b:?}"
             );
+        }
+    }
+
+    #[test]
+    fn the_render_lookup_gives_the_tables_values_to_the_bit() -> Result<(), SimError> {
+        let r = Renderer::new(CameraParams::default(), 0)?;
+        let lerp = lerp_table(&r.table);
+        let temps = (-40..=30_400).map(|k| f64::from(k) * 0.1).chain([
+            0.0,
+            -0.0,
+            2999.999,
+            3000.0,
+            3000.5,
+            1e9,
+            f64::NAN,
+            f64::INFINITY,
+        ]);
+        for t in temps {
+            assert_eq!(
+                signal_from(&lerp, t).map(f64::to_bits),
+                signal_at(&r.table, t).map(f64::to_bits),
+                "{t} °C"
+            );
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn the_sensor_pass_matches_its_formula_to_the_bit() {
+        let (gain, read2) = (255.0 / 10_000.0, 9.0);
+        // Means from black to past full well (the clip), normals of both signs.
+        let means: Vec<f64> = (0..1000).map(|k| f64::from(k) * 0.37).collect();
+        let normals: Vec<f64> = (0..1000).map(|k| normal(hash(5, k, 1))).collect();
+        let mut out = vec![7; means.len()];
+        sensor_dn(&means, &normals, (gain, read2), &mut out);
+        let mut nan = [7];
+        sensor_dn(&[f64::NAN], &[0.5], (gain, read2), &mut nan);
+        assert_eq!(nan, [0]);
+        for ((&m, &n), &dn) in means.iter().zip(&normals).zip(&out) {
+            let electrons = m / gain;
+            let e = electrons + (electrons + read2).sqrt() * n;
+            assert_eq!(dn, (e * gain + 0.5).clamp(0.0, 255.0) as u8);
+        }
+    }
+
+    #[test]
+    #[allow(clippy::manual_clamp, reason = "the sensor pass's clip")]
+    fn floor_byte_truncates_like_as() {
+        let halves = (0..=510).map(|k| f64::from(k) * 0.5);
+        let near = (0..=255).flat_map(|k| {
+            let k = f64::from(k);
+            [
+                k.next_down(),
+                k.next_up(),
+                k + 0.5f64.next_down(),
+                k + 0.5f64.next_up(),
+            ]
+        });
+        let fine = (0..=255_000).map(|k| f64::from(k) * 1e-3);
+        for y in halves.chain(near).chain(fine).chain([0.0, -0.0, 255.0]) {
+            let y = y.max(0.0).min(255.0);
+            assert_eq!(floor_byte(y), y as u8, "{y}");
         }
     }
 
