@@ -860,14 +860,20 @@ mod tests {
                 }
             },
         )?;
-        let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
+        let kerf = melt_runs_off(KerfParams::default(), &mut plate)?;
+        Ok((kerf, plate))
+    }
+
+    /// One kerf step with the torch off the plate: only the molten walls' runoff acts.
+    fn melt_runs_off(params: KerfParams, plate: &mut Plate) -> Result<Kerf, SimError> {
+        let mut kerf = Kerf::new(params, plate)?;
         let jet = Jet {
             x: -1.0,
             y: 0.0,
             oxygen: false,
         };
-        kerf.step(&mut plate, 1e-3, &jet)?;
-        Ok((kerf, plate))
+        kerf.step(plate, 1e-3, &jet)?;
+        Ok(kerf)
     }
 
     #[test]
@@ -959,20 +965,11 @@ mod tests {
                     }
                 },
             )?;
-            let mut kerf = Kerf::new(
-                KerfParams {
-                    physical_runoff: all,
-                    ..KerfParams::default()
-                },
-                &plate,
-            )?;
-            let jet = Jet {
-                x: -1.0,
-                y: 0.0,
-                oxygen: false,
+            let params = KerfParams {
+                physical_runoff: all,
+                ..KerfParams::default()
             };
-            kerf.step(&mut plate, 1e-3, &jet)?;
-            Ok(kerf.runoff_cells())
+            Ok(melt_runs_off(params, &mut plate)?.runoff_cells())
         };
         assert_eq!(run(false)?, 0);
         assert!(run(true)? > 0);
