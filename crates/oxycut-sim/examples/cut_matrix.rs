@@ -8,7 +8,8 @@
 //!
 //! `v`: speeds in m/s, `c` for vision control (the paper's law). Grid: `cell` (mm), `layers`,
 //! `layer_mm`, `surface` (`centre`/`half`); kerf constants by their field names; `flame_power`,
-//! `blue_cutoff`, `seed`, `quick`.
+//! `blue_cutoff`, `seed`, `quick`; `profile=1` prints each cut along the path (`#` through,
+//! `s` sealed, `.` neither).
 use oxycut::session::OpenLoop;
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
@@ -17,6 +18,7 @@ use std::time::Instant;
 
 fn main() {
     let mut p = ExperimentParams::default();
+    let mut profile = false;
     let (mut plates, mut speeds) = (vec![0.25, 0.375, 0.5], vec![None]);
     let list = |v: &str| -> Vec<f64> { v.split(',').filter_map(|x| x.parse().ok()).collect() };
     for arg in std::env::args().skip(1) {
@@ -27,6 +29,7 @@ fn main() {
         let k2 = &mut p.rig.kerf;
         match k {
             "d" => plates = list(v),
+            "profile" => profile = x > 0.0,
             "v" => speeds = v.split(',').map(|s| s.parse().ok()).collect(),
             "quick" => p.path_length = if x > 0.0 { 0.04 } else { 0.06 },
             "path_mm" => p.path_length = x * 1e-3,
@@ -92,13 +95,25 @@ fn main() {
                                     v.iter().sum::<f64>() / v.len().max(1) as f64
                                 };
                                 let s = &r.summary;
+                                // The cut along the path: `#` through, `s` sealed, `.` not.
+                                let stations: String = r
+                                    .outcome
+                                    .stations
+                                    .iter()
+                                    .map(|st| match (st.through, st.sealed) {
+                                        (true, _) => '#',
+                                        (false, true) => 's',
+                                        (false, false) => '.',
+                                    })
+                                    .collect();
+                                let stations = if profile { format!("\n    {stations}") } else { String::new() };
                                 format!(
-                                    "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}   c {:.3} i {:.3} s {:.3}  runoff {:.1} frozen {:.1} mm³",
+                                    "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}   c {:.3} i {:.3} s {:.3}  runoff {:.1} frozen {:.1} mm³ burnt {:.2} g{stations}",
                                     v.map_or("ctl".into(), |v| format!("{:.3}", v * 100.0)),
                                     s.success_ratio, s.sealed_ratio, s.kerf_width * 1e3,
                                     s.mean_speed * 100.0, s.preheat_detected.unwrap_or(f64::NAN),
                                     mean(&|s| s.convexity), mean(&|s| s.intensity), mean(&|s| s.state),
-                                    r.runoff_volume * 1e9, r.frozen_volume * 1e9
+                                    r.runoff_volume * 1e9, r.frozen_volume * 1e9, r.burnt_mass * 1e3
                                 )
                             }
                             Err(e) => format!("{d} {v:?}: {e}"),

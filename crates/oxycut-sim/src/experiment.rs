@@ -211,6 +211,8 @@ pub struct RunResult {
     pub runoff_volume: f64,
     /// Of it, melt that froze in the kerf and was not yet used by a seal, m³.
     pub frozen_volume: f64,
+    /// Steel the jet burnt, kg (with an oxygen supply, at most the supply allows).
+    pub burnt_mass: f64,
 }
 
 /// Runs one cut of the experiment (paper §7) on a fresh plate of `thickness_in` inches.
@@ -387,6 +389,7 @@ fn run_with(
             * rig.plate().params().cell.powi(2)
             * rig.plate().dz(),
         frozen_volume: rig.kerf().frozen_volume(),
+        burnt_mass: rig.kerf().burnt_mass(),
     })
 }
 
