@@ -385,9 +385,7 @@ fn run_with(
         outcome,
         grid: (nx, ny),
         path_columns,
-        runoff_volume: rig.kerf().runoff_cells() as f64
-            * rig.plate().params().cell.powi(2)
-            * rig.plate().dz(),
+        runoff_volume: rig.kerf().runoff_volume(),
         frozen_volume: rig.kerf().frozen_volume(),
         burnt_mass: rig.kerf().burnt_mass(),
     })

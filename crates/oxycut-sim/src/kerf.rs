@@ -35,7 +35,8 @@
 //!   plate (thin, slow) drains its melt and widens its kerf, a plate whose lower walls are cold
 //!   (thick, slow) re-seals, and at chart speeds the top edge does not melt outside the
 //!   stream's reach at all. With `physical_runoff` every layer's molten wall steel outside
-//!   the stream runs off the same way and the melt meets the walls' face temperature (the
+//!   the stream runs off the same way, a wall whose face melted sheds its molten layer (a
+//!   volume, not a whole cell), and the melt meets the walls' face temperature (the
 //!   calibrated model melts the top layer only, whose thickness `d/4` then sets the melt
 //!   volume, and chills on the wall cells' mean temperature).
 //!
@@ -111,7 +112,10 @@ pub struct KerfParams {
     /// steel melts and runs off, and the melt exchanges heat with the wall cells' own
     /// temperatures). When true, molten wall steel of every layer runs off outside the stream,
     /// and the melt running down meets the wall's face temperature (extrapolated from the
-    /// first two wall cells).
+    /// first two wall cells); and a wall whose face has melted sheds its molten layer — a
+    /// volume, the cell's depth past the melting point with the temperature linear across
+    /// it — before its mean is molten (session 6: whole cells made the runoff volume depend
+    /// on the cell size, 814 against 443 mm³ at 0.5 and 0.25 mm).
     pub physical_runoff: bool,
 }
 
@@ -190,6 +194,11 @@ const FREEZE_SPREAD: f64 = 1.0e-3;
 const SOLID: u8 = 0;
 const SEALED: u8 = 2;
 
+/// The smallest molten layer, as a fraction of the cell, that leaves a wall at once
+/// (`physical_runoff`): thinner ones wait until they are this thick, so that every layer of a
+/// slowly melting face does not run down as its own parcel.
+const MIN_LAYER: f64 = 0.1;
+
 /// A cell of the burning front: column, layer, flat index and the fraction burning this step.
 #[derive(Debug, Clone, Copy)]
 struct Burning {
@@ -208,8 +217,10 @@ pub struct Kerf {
     burnt: Vec<f64>,
     /// Frozen runoff collected per layer and station (`iz·nx + ix`), m³.
     frozen: Vec<f64>,
-    /// Wall cells that melted and ran off so far.
+    /// Wall cells that melted and ran off so far (whole cells opened by runoff).
     runoff_cells: u64,
+    /// Melt that ran off so far, m³ (whole cells and, with `physical_runoff`, molten layers).
+    runoff_volume: f64,
     /// Reaction heat released into the steel so far, J.
     reaction_heat: f64,
     /// Steel burnt so far, kg.
@@ -302,6 +313,7 @@ impl Kerf {
             burnt: vec![0.0; n],
             frozen: vec![0.0; nx * nz],
             runoff_cells: 0,
+            runoff_volume: 0.0,
             reaction_heat: 0.0,
             burnt_mass: 0.0,
             front: Vec::new(),
@@ -316,6 +328,12 @@ impl Kerf {
     /// Wall cells that melted and ran off down the kerf so far.
     pub fn runoff_cells(&self) -> u64 {
         self.runoff_cells
+    }
+
+    /// Melt that ran off down the kerf so far, m³: whole cells and, with
+    /// [`KerfParams::physical_runoff`], the molten layers of walls whose face melted.
+    pub fn runoff_volume(&self) -> f64 {
+        self.runoff_volume
     }
 
     /// Reaction heat released into the steel so far, J.
@@ -537,15 +555,25 @@ impl Kerf {
     /// Melt runoff (module docs): wall steel beside the kerf at the melting point, outside the
     /// stream's reach, runs down the kerf wall; each layer it passes chills it towards that
     /// layer's wall; where it falls below the freezing point it stays, and once a layer has
-    /// collected as much frozen melt as its open gap holds, the kerf is sealed there.
+    /// collected as much frozen melt as its open gap holds, the kerf is sealed there. With
+    /// `physical_runoff` a wall whose *face* melts sheds its molten layer (a volume) before the
+    /// whole cell is molten (`molten_layer`).
     fn melt_and_run_off(&mut self, plate: &mut Plate, jet: &Jet) {
         let p = self.params;
         let (nx, ny, nz) = plate.dims();
-        let chill = (-plate.dz() / p.chill_length).exp();
+        let (h, dz) = (plate.params().cell, plate.dz());
+        let chill = (-dz / p.chill_length).exp();
         let e_freeze = plate.tables().enthalpy(p.freeze);
         // The top edge melts under the flame ("too slow: top edge melts", notes); lower walls
         // only melt beside the front, where the stream takes the melt.
         let layers = if p.physical_runoff { nz } else { nz.min(1) };
+        // A face extrapolated from two cells, `1.5·T1 − 0.5·T2` with `T2 ≥ 0 °C`, melts only if
+        // the first cell is at least at two thirds of the melting point.
+        let candidate = if p.physical_runoff {
+            p.melt * 2.0 / 3.0
+        } else {
+            p.melt
+        };
         for iz in 0..layers {
             for iy in 0..ny {
                 // Most of the layer is below the melting point: test that first, on the row's
@@ -555,7 +583,7 @@ impl Kerf {
                 if plate
                     .temperatures()
                     .get(row)
-                    .is_some_and(|ts| ts.iter().all(|&t| t < p.melt))
+                    .is_some_and(|ts| ts.iter().all(|&t| t < candidate))
                 {
                     continue;
                 }
@@ -563,36 +591,38 @@ impl Kerf {
                     let Some(i) = plate.index(ix, iy, iz) else {
                         continue;
                     };
-                    // Runoff takes the cell's whole volume: it goes when the cell itself is
-                    // past the melting range (its enthalpy), not when its face first melts
-                    // (`PlateParams::surface` concerns the face: ignition and the camera).
-                    if plate.is_open(i) || plate.temperature_at(i) < p.melt {
+                    if plate.is_open(i) || plate.temperature_at(i) < candidate {
                         continue;
                     }
-                    let side = [
-                        (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
-                        ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)),
-                        (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten(),
-                        iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)),
-                    ];
+                    // Neighbours beside and above, each with the cell opposite it (for the
+                    // face's temperature).
+                    let x1 = (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten();
+                    let x0 = ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz));
+                    let y1 = (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten();
+                    let y0 = iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz));
                     let above = iz.checked_sub(1).and_then(|z| plate.index(ix, iy, z));
-                    let exposed = side
+                    let below = plate.index(ix, iy, iz + 1);
+                    let faces = [(x1, x0), (x0, x1), (y1, y0), (y0, y1), (above, below)];
+                    let Some(&(_, opposite)) = faces
                         .iter()
-                        .chain([&above])
-                        .flatten()
-                        .any(|&j| plate.is_open(j));
+                        .find(|(open, ..)| open.is_some_and(|j| plate.is_open(j)))
+                    else {
+                        continue;
+                    };
                     let (x, y) = plate.cell_center(ix, iy);
-                    if !exposed || self.in_jet(jet, x, y) {
+                    if self.in_jet(jet, x, y) {
                         // In the stream molten steel keeps burning or is blown out.
                         continue;
                     }
-                    // The cell's steel leaves the wall and runs down the kerf.
-                    let mut e = plate.enthalpy_at(i);
-                    self.open(plate, i);
-                    self.runoff_cells += 1;
+                    let Some((fraction, e_melt)) =
+                        self.molten_layer(plate, i, opposite.filter(|&j| !plate.is_open(j)))
+                    else {
+                        continue;
+                    };
+                    let mut e = e_melt;
+                    self.runoff_volume += fraction * h * h * dz;
                     let toward_middle = iy.cmp(&plate.center_row());
                     // It creeps back along the kerf, behind the torch, as it runs down.
-                    let h = plate.params().cell;
                     let Some(sx) = ix.checked_sub((p.creep_back / h).round() as usize) else {
                         continue;
                     };
@@ -602,15 +632,71 @@ impl Kerf {
                         };
                         let lost = (e - e_wall) * (1.0 - chill);
                         e -= lost;
-                        plate.add_energy(w, lost);
+                        plate.add_energy(w, lost * fraction);
                         if e < e_freeze {
-                            self.deposit(plate, sx, jz, e);
+                            self.deposit(plate, sx, jz, e, fraction);
                             break;
                         }
                     }
                 }
             }
         }
+    }
+
+    /// What of wall cell `i` runs off now, as a fraction of the cell, and the melt's specific
+    /// enthalpy. The whole (rest of the) cell when its mean is molten — it opens. With
+    /// `physical_runoff`, else, the molten layer at its exposed face: the face temperature
+    /// extrapolated from the cell and the one behind it (`opposite`), the temperature linear
+    /// across the cell, so the layer `(T_face − T_melt)/(T1 − T2)` of the cell deep has melted;
+    /// less what already left (`burnt`, which counts steel burnt or run off), in steps of at
+    /// least `MIN_LAYER`. The layer takes its mean enthalpy with it and the cell keeps the
+    /// rest: its mass stays in the thermal model, as a part-burnt cell's does, at the
+    /// temperature the rest of its steel has. The sliver left after a layer goes with it.
+    fn molten_layer(
+        &mut self,
+        plate: &mut Plate,
+        i: usize,
+        opposite: Option<usize>,
+    ) -> Option<(f64, f64)> {
+        let p = self.params;
+        let t1 = plate.temperature_at(i);
+        let gone = self.burnt.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+        if t1 >= p.melt {
+            let e = plate.enthalpy_at(i);
+            self.open(plate, i);
+            self.runoff_cells += 1;
+            // The calibrated model runs off whole cells, whatever burnt of them.
+            let fraction = if p.physical_runoff { 1.0 - gone } else { 1.0 };
+            return Some((fraction, e));
+        }
+        if !p.physical_runoff {
+            return None;
+        }
+        let t2 = opposite.map_or(t1, |j| plate.temperature_at(j));
+        let face = t1 + 0.5 * (t1 - t2);
+        if face <= p.melt || t1 <= t2 {
+            return None;
+        }
+        let depth = ((face - p.melt) / (t1 - t2)).min(1.0);
+        let layer = depth - gone;
+        if layer < MIN_LAYER {
+            return None;
+        }
+        let e = plate.tables().enthalpy(0.5 * (face + p.melt));
+        let left = 1.0 - gone;
+        if left - layer < MIN_LAYER {
+            let e_cell = plate.enthalpy_at(i);
+            self.open(plate, i);
+            self.runoff_cells += 1;
+            return Some((left, e.max(e_cell)));
+        }
+        let e_cell = plate.enthalpy_at(i);
+        let e_rest = (left * e_cell - layer * e) / (left - layer);
+        plate.add_energy(i, e_rest - e_cell);
+        if let Some(b) = self.burnt.get_mut(i) {
+            *b += layer;
+        }
+        Some((layer, e))
     }
 
     /// The wall runoff at station `ix` touches in layer `iz` — the first solid cell from the
@@ -658,7 +744,7 @@ impl Kerf {
     /// (`⌈bridge_skin/dz⌉` layers, one on the default grid) amounts to a skin `bridge_skin`
     /// thick across the window's mean open gap around the middle row, the gap there is
     /// **sealed**. Volumes and depths are physical, so the rule means the same on every grid.
-    fn deposit(&mut self, plate: &mut Plate, ix: usize, iz: usize, e: f64) {
+    fn deposit(&mut self, plate: &mut Plate, ix: usize, iz: usize, e: f64, fraction: f64) {
         let (nx, ny, nz) = plate.dims();
         let (h, dz) = (plate.params().cell, plate.dz());
         let c = plate.center_row();
@@ -675,7 +761,7 @@ impl Kerf {
             let Some(volume) = self.frozen.get_mut(iz * nx + jx) else {
                 continue;
             };
-            *volume += share * h * h * dz;
+            *volume += share * fraction * h * h * dz;
             // The windows of `window` layers that hold layer `iz`, from the top.
             for top in (iz + 1).saturating_sub(window)..=iz.min(nz - window) {
                 let layers = top..top + window;
@@ -990,10 +1076,10 @@ mod tests {
             (5..=6).any(|iz| plate.index(ix, c, iz).is_some_and(|i| kerf.is_sealed(i)))
         };
         for k in 0..7 {
-            kerf.deposit(&mut plate, ix, 5 + k % 2, e);
+            kerf.deposit(&mut plate, ix, 5 + k % 2, e, 1.0);
             assert!(!sealed(&kerf, &plate), "sealed after {} parcels", k + 1);
         }
-        kerf.deposit(&mut plate, ix, 6, e);
+        kerf.deposit(&mut plate, ix, 6, e, 1.0);
         assert!(sealed(&kerf, &plate));
         // Both layers of the window are closed, across the whole gap.
         for iz in 5..=6 {
@@ -1001,6 +1087,53 @@ mod tests {
                 assert!(plate.index(ix, iy, iz).is_some_and(|i| !plate.is_open(i)));
             }
         }
+        Ok(())
+    }
+
+    #[test]
+    fn a_wall_whose_face_melts_sheds_its_molten_layer() -> Result<(), SimError> {
+        // Top-layer wall cells at 1450 °C with 1250 °C behind them: the face is at 1550 °C,
+        // so the quarter of each cell nearest the kerf is past the 1500 °C melting point.
+        let wall = |iz: usize, d: usize| match (iz, d) {
+            (0, 2) => 1450.0,
+            (0, 3) => 1250.0,
+            _ => 800.0,
+        };
+        let mut plate = kerf_plate(4, 0.0127, wall)?;
+        let calibrated = melt_runs_off(KerfParams::default(), &mut plate)?;
+        assert_eq!(calibrated.runoff_volume(), 0.0, "no cell's mean is molten");
+        let mut plate = kerf_plate(4, 0.0127, wall)?;
+        let params = KerfParams {
+            physical_runoff: true,
+            ..KerfParams::default()
+        };
+        let e = |t: f64| plate.tables().enthalpy(t);
+        let (e_wall, e_layer) = (e(1450.0), e(1525.0));
+        let mut kerf = melt_runs_off(params, &mut plate)?;
+        let (nx, h, dz) = (plate.dims().0, plate.params().cell, plate.dz());
+        let layer = 0.25 * h * h * dz;
+        let expected = 2.0 * nx as f64 * layer;
+        assert!(
+            (kerf.runoff_volume() - expected).abs() < 1e-9 * expected,
+            "{} m³, expected {expected}",
+            kerf.runoff_volume()
+        );
+        assert_eq!(kerf.runoff_cells(), 0, "the walls stay");
+        let i = plate.index(nx / 2, plate.center_row() + 2, 0).unwrap_or(0);
+        assert!(!plate.is_open(i));
+        assert!((kerf.burnt.get(i).copied().unwrap_or(0.0) - 0.25).abs() < 1e-12);
+        // The layer took its heat: the rest of the cell holds what is left, and is cooler.
+        let kept = 0.75 * plate.enthalpy_at(i) + 0.25 * e_layer;
+        assert!((kept - e_wall).abs() < 1e-9 * e_wall);
+        assert!(plate.temperature_at(i) < 1450.0);
+        // What left does not leave again: the cooler face has no new molten layer.
+        let jet = Jet {
+            x: -1.0,
+            y: 0.0,
+            oxygen: false,
+        };
+        kerf.step(&mut plate, 1e-3, &jet)?;
+        assert!((kerf.runoff_volume() - expected).abs() < 1e-9 * expected);
         Ok(())
     }
 
