@@ -6,8 +6,9 @@
 //!
 //! Model, per cell of the [`Plate`]:
 //! - **Oxygen exposure** `φ`: `exp(−r²/2r_j²)` around the torch axis (the jet, radius `r_j`,
-//!   spreading over the surface); behind it, along the kerf (`|y| ≤ r_j`), the stream deflected
-//!   by the front still reaches it with `φ = exp(−(x_t − x)/L_drag)` — the drag of a real cut.
+//!   spreading over the surface); behind it, along the kerf (`|y| ≤ r_j`, each column in the
+//!   share of its width inside that band), the stream deflected by the front still reaches it
+//!   with `φ = exp(−(x_t − x)/L_drag)` — the drag of a real cut.
 //!   The stream clears melt where `φ ≥ clear_level`, and behind the front across the whole
 //!   kerf (`|y| ≤ swept_half_width`) as far back as the drag reaches that level.
 //! - **Burning**: the topmost remaining cell of an exposed column burns when its temperature is
@@ -223,6 +224,8 @@ pub struct Kerf {
     runoff_volume: f64,
     /// Reaction heat released into the steel so far, J.
     reaction_heat: f64,
+    /// The plate's cell size, m (the drag band's share of each column).
+    cell: f64,
     /// Steel burnt so far, kg.
     burnt_mass: f64,
     /// Scratch: the cells burning this step (with an oxygen supply).
@@ -316,6 +319,7 @@ impl Kerf {
             runoff_volume: 0.0,
             reaction_heat: 0.0,
             burnt_mass: 0.0,
+            cell: plate.params().cell,
             front: Vec::new(),
         })
     }
@@ -365,9 +369,15 @@ impl Kerf {
         let r = self.params.jet_radius;
         // The jet's oxygen spreads over the surface around the axis (Gaussian, σ = r_j) ...
         let spread = (-(dx * dx + dy * dy) / (2.0 * r * r)).exp();
-        // ... and, deflected by the front, runs back along the kerf (drag).
-        let drag = if dx < 0.0 && dy.abs() <= r {
-            (dx / self.params.drag_length).exp()
+        // ... and, deflected by the front, runs back along the kerf (drag) over a band
+        // `2·r_j` wide: each column in the share of its width inside the band, so that the band
+        // is as wide on every grid (at 0.5 mm cells every column is wholly in or out of it).
+        let h = self.cell;
+        let inside = ((r - (dy.abs() - 0.5 * h)) / h).clamp(0.0, 1.0);
+        // Rounding must not split a column that lies on the band's edge.
+        let inside = if inside > 1.0 - 1e-9 { 1.0 } else { inside };
+        let drag = if dx < 0.0 && inside > 1e-9 {
+            inside * (dx / self.params.drag_length).exp()
         } else {
             0.0
         };
@@ -1086,6 +1096,35 @@ mod tests {
             for iy in c - 1..=c + 1 {
                 assert!(plate.index(ix, iy, iz).is_some_and(|i| !plate.is_open(i)));
             }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn the_drag_band_is_as_wide_on_every_grid() -> Result<(), SimError> {
+        // 5 mm behind the jet the Gaussian spread is gone (e^-22); what is left is the drag,
+        // e^-5 over a band 2·r_j = 1.5 mm wide. Summed across the columns it is 1.5 mm wide at
+        // 0.5 mm cells (three whole columns) and at 0.25 mm (five whole, two halves), not the
+        // 1.75 mm of seven columns whose centres lie inside it.
+        let jet = Jet {
+            x: 0.01,
+            y: 0.0,
+            oxygen: true,
+        };
+        for cell in [0.5e-3, 0.25e-3] {
+            let plate = Plate::new(PlateParams {
+                length: 0.02,
+                width: 0.006,
+                cell,
+                ..PlateParams::default()
+            })?;
+            let kerf = Kerf::new(KerfParams::default(), &plate)?;
+            let x = 0.005;
+            let drag = (-5.0f64).exp();
+            let width: f64 = (0..plate.dims().1)
+                .map(|iy| kerf.exposure(&jet, x, plate.cell_center(0, iy).1) / drag * cell)
+                .sum();
+            assert!((width - 1.5e-3).abs() < 1e-9, "{cell} m cells: {width} m");
         }
         Ok(())
     }
