@@ -219,6 +219,7 @@ impl SteelTables {
     /// lookup): the same numbers, with the segment index clamped in floating point first, so
     /// that the conversion to an index needs no saturation fix-ups (it runs for every cell
     /// every step).
+    #[inline]
     pub fn states_into(&self, e: &[f64], t: &mut [f64], phi: &mut [f64]) {
         let Some(last) = self.state.len().checked_sub(1) else {
             t.fill(0.0);

@@ -1062,9 +1062,16 @@ impl Plate {
     }
 
     /// One evaluation of the heat balance (conduction, losses, the placed flame) from the
-    /// current state, row by row, each row updated as soon as its rate is complete
-    /// ([`Update`]).
+    /// current state ([`sweep_body`](Self::sweep_body)), compiled for AVX2 too ([`sweep`]).
     fn sweep(&mut self, update: Update, region: Region) {
+        sweep(self, update, region);
+    }
+
+    /// [`sweep`](Self::sweep): row by row, each row updated as soon as its rate is complete
+    /// ([`Update`]). Always inlined, so that each of [`sweep`]'s versions compiles it for its
+    /// own target.
+    #[inline(always)]
+    fn sweep_body(&mut self, update: Update, region: Region) {
         let (nx, ny, nz) = (self.nx, self.ny, self.nz);
         let plane = nx * ny;
         let h = self.params.cell;
@@ -1620,6 +1627,14 @@ impl Plate {
         self.dirty.fill(false);
         self.any_dirty = false;
     }
+}
+
+/// [`Plate::sweep_body`] compiled twice and chosen once at run time (`multiversion`): its row
+/// loops vectorise, and AVX2 holds four lanes where SSE2 holds two. The same IEEE operations in
+/// the same order in both (Rust contracts nothing to FMA), so the same numbers.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn sweep(plate: &mut Plate, update: Update, region: Region) {
+    plate.sweep_body(update, region);
 }
 
 /// `f_i = face_flux(a_i, b_i)·scale` for the faces between two equally long rows `a` and `b`
