@@ -211,8 +211,11 @@ pub struct Plate {
     row_open: Vec<u32>,
     /// Scratch: one row's potentials with each end repeated (no flux through a plate edge).
     row_ext: Vec<f64>,
-    /// Scratch: the flame's Gaussian per row.
+    /// The flame's Gaussian factor per row (for `flame_gy_for`).
     flame_gy: Vec<f64>,
+    /// The flame's `(y, σ)` bits that `flame_gy` was computed for: the torch moves along x, so
+    /// the row factors rarely change between sub-steps.
+    flame_gy_for: Option<(u64, u64)>,
     /// Per cell: exposed face area per kilogram for convection, m²/kg.
     area_conv: Vec<f64>,
     /// Per cell: exposed face area × view factor to the surroundings per kilogram, m²/kg.
@@ -522,6 +525,7 @@ impl Plate {
             row_open: vec![0; ny * nz],
             row_ext: vec![0.0; nx + 2],
             flame_gy: Vec::new(),
+            flame_gy_for: None,
             area_conv: vec![0.0; n],
             area_rad: vec![0.0; n],
             dirty: vec![true; nx],
@@ -1487,11 +1491,15 @@ impl Plate {
         // The Gaussian is separable: one exponential per row and per column, not per cell.
         let two_s2 = 2.0 * f.sigma * f.sigma;
         let mut gy = std::mem::take(&mut self.flame_gy);
-        gy.clear();
-        gy.extend((0..ny).map(|iy| {
-            let (_, y) = self.cell_center(0, iy);
-            (-(y - f.y).powi(2) / two_s2).exp()
-        }));
+        let key = Some((f.y.to_bits(), f.sigma.to_bits()));
+        if self.flame_gy_for != key || gy.len() != ny {
+            gy.clear();
+            gy.extend((0..ny).map(|iy| {
+                let (_, y) = self.cell_center(0, iy);
+                (-(y - f.y).powi(2) / two_s2).exp()
+            }));
+            self.flame_gy_for = key;
+        }
         for ix in lo_x..hi_x {
             let (x, _) = self.cell_center(ix, 0);
             let dx2 = (x - f.x).powi(2);
