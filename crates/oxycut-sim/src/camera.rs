@@ -444,7 +444,8 @@ impl Renderer {
         let (lines, line_rows) = (&mut self.lines, &mut self.line_rows);
         *line_rows = [usize::MAX; 2];
         let (row_mean, row_normal) = (&mut self.row_mean, &mut self.row_normal);
-        out.fill(0);
+        // Every byte is written below once: black outside each row's segment, the sensor's DN
+        // inside it (no whole-image fill first, which wrote the lit bytes twice).
         let image: &mut [u8] = out;
         for v in 0..p.height as usize {
             let row = self.rows.get(v).copied().flatten();
@@ -493,7 +494,12 @@ impl Renderer {
                 (true, true) => (f0.min(a), f1.max(b)),
                 (true, false) => (f0, f1),
                 (false, true) => (a, b),
-                (false, false) => continue,
+                (false, false) => {
+                    if let Some(row) = image.get_mut(3 * base..3 * (base + width)) {
+                        row.fill(0);
+                    }
+                    continue;
+                }
             };
             row_mean.clear();
             row_normal.clear();
@@ -513,6 +519,16 @@ impl Renderer {
             // segment's bytes.
             if let Some(bytes) = image.get_mut(3 * (base + lo)..3 * (base + hi)) {
                 sensor_dn(row_mean, row_normal, (gain, read2), bytes);
+                for range in [
+                    3 * base..3 * (base + lo),
+                    3 * (base + hi)..3 * (base + width),
+                ] {
+                    if let Some(black) = image.get_mut(range) {
+                        black.fill(0);
+                    }
+                }
+            } else if let Some(row) = image.get_mut(3 * base..3 * (base + width)) {
+                row.fill(0);
             }
         }
         if cutting {
