@@ -1504,9 +1504,12 @@ impl Plate {
             let (x, _) = self.cell_center(ix, 0);
             let dx2 = (x - f.x).powi(2);
             let gx = (-dx2 / two_s2).exp();
-            for (iy, &g) in gy.iter().enumerate() {
+            // Only the rows `rows` (a window's sub-step reads no other): the same cells, in the
+            // same order, as testing every row.
+            let (y0, y1) = (rows.start.min(ny), rows.end.min(ny));
+            for (iy, &g) in gy.iter().enumerate().take(y1).skip(y0) {
                 let (_, y) = self.cell_center(ix, iy);
-                if dx2 + (y - f.y).powi(2) > reach * reach || !rows.contains(&iy) {
+                if dx2 + (y - f.y).powi(2) > reach * reach {
                     continue;
                 }
                 let q = q0 * gx * g;
