@@ -216,9 +216,9 @@ impl SteelTables {
     }
 
     /// [`state`](Self::state) of every `e` into `t` and `phi` (the thermal step's per-row
-    /// lookup): the same numbers, with the segment index clamped in floating point first, so
-    /// that the conversion to an index needs no saturation fix-ups (it runs for every cell
-    /// every step).
+    /// lookup): the same numbers, with the segment index clamped in floating point first and
+    /// floored without a float-to-integer conversion ([`floor_from`]), so that it needs no
+    /// saturation fix-ups (it runs for every cell every step).
     #[inline]
     pub fn states_into(&self, e: &[f64], t: &mut [f64], phi: &mut [f64]) {
         let Some(last) = self.state.len().checked_sub(1) else {
@@ -226,7 +226,7 @@ impl SteelTables {
             phi.fill(0.0);
             return;
         };
-        // The table has 20 001 rows: `last` is exact in an f64 and fits an i32.
+        // The table has 20 001 rows: `last` is exact in an f64 and fits an i32 (`floor_from`).
         let last_f = last as f64;
         let one = |e: f64| {
             let x = (e * self.inv_e_step).max(0.0);
@@ -251,9 +251,12 @@ impl SteelTables {
                 continue;
             };
             let x = e4.map(|e| (e * self.inv_e_step).max(0.0));
-            let i = x.map(|x| x.min(last_f) as i32);
+            let xc = x.map(|x| x.min(last_f));
+            let big = xc.map(|x| x + FLOOR_BIG);
+            let mut i = [0i32; 4];
             let mut f = [0.0; 4];
             for k in 0..4 {
+                i[k] = floor_from(xc[k], big[k]);
                 f[k] = (x[k] - f64::from(i[k])).clamp(0.0, 1.0);
             }
             let rows = i.map(|i| self.state.get(i as usize).copied().unwrap_or([0.0; 4]));
@@ -290,6 +293,24 @@ impl SteelTables {
     }
 }
 
+/// 2⁵², for [`floor_from`].
+const FLOOR_BIG: f64 = 4_503_599_627_370_496.0;
+
+/// `⌊x⌋` for `x` in [0, 2³¹) (not NaN) from `big = x + 2⁵²`, without a float-to-integer
+/// conversion (whose saturation takes a NaN test and a clamp per cell: this runs for every
+/// cell every step), and without a branch (`r > x` is a coin toss from cell to cell).
+///
+/// Exact: in [2⁵², 2⁵³) the f64 spacing is 1, so `big` is `2⁵² + r` with `r` the integer
+/// nearest `x` (the sum's one rounding), `big − 2⁵²` is `r` exactly, the bits of `big` minus
+/// those of 2⁵² are `r` (the mantissa), and `⌊x⌋` is `r − 1` exactly when `r > x`.
+#[inline(always)]
+fn floor_from(x: f64, big: f64) -> i32 {
+    let r = big - FLOOR_BIG;
+    let above = i64::from(r > x);
+    // `r < 2³¹`, so the difference of the bits fits an i32.
+    (big.to_bits() as i64 - FLOOR_BIG.to_bits() as i64 - above) as i32
+}
+
 /// A property as a function of temperature.
 type Property = Box<dyn Fn(f64) -> f64>;
 
@@ -319,6 +340,31 @@ fn lerp_table(table: &[[f64; 2]], x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_from_is_the_truncation() {
+        // The integers up to past the table's end, their neighbours, the half-integers (where
+        // the sum rounds to even) and a grid of fractions.
+        for n in 0..20_010u32 {
+            let k = f64::from(n);
+            let mut xs = vec![
+                k,
+                k + 0.5,
+                k.next_up(),
+                (k + 1.0).next_down(),
+                (k + 0.5).next_up(),
+            ];
+            if n > 0 {
+                xs.push(k.next_down());
+                xs.push((k + 0.5).next_down());
+            }
+            xs.extend((1..10).map(|j| k + f64::from(j) * 0.1));
+            for x in xs {
+                assert_eq!(floor_from(x, x + FLOOR_BIG), x as i32, "x = {x}");
+            }
+        }
+        assert_eq!(floor_from(-0.0, -0.0 + FLOOR_BIG), 0);
+    }
 
     #[test]
     fn the_row_lookup_is_the_cell_lookup() -> Result<(), SimError> {
