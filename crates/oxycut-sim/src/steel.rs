@@ -217,7 +217,7 @@ impl SteelTables {
 
     /// [`state`](Self::state) of every `e` into `t` and `phi` (the thermal step's per-row
     /// lookup): the same numbers, with the segment index clamped in floating point first and
-    /// floored without a float-to-integer conversion ([`floor_from`]), so that it needs no
+    /// floored without a float-to-integer conversion (`floor_from`), so that it needs no
     /// saturation fix-ups (it runs for every cell every step).
     #[inline]
     pub fn states_into(&self, e: &[f64], t: &mut [f64], phi: &mut [f64]) {
