@@ -211,8 +211,11 @@ pub struct Plate {
     row_open: Vec<u32>,
     /// Scratch: one row's potentials with each end repeated (no flux through a plate edge).
     row_ext: Vec<f64>,
-    /// Scratch: the flame's Gaussian per row.
+    /// The flame's Gaussian factor per row (for `flame_gy_for`).
     flame_gy: Vec<f64>,
+    /// The flame's `(y, σ)` bits that `flame_gy` was computed for: the torch moves along x, so
+    /// the row factors rarely change between sub-steps.
+    flame_gy_for: Option<(u64, u64)>,
     /// Per cell: exposed face area per kilogram for convection, m²/kg.
     area_conv: Vec<f64>,
     /// Per cell: exposed face area × view factor to the surroundings per kilogram, m²/kg.
@@ -522,6 +525,7 @@ impl Plate {
             row_open: vec![0; ny * nz],
             row_ext: vec![0.0; nx + 2],
             flame_gy: Vec::new(),
+            flame_gy_for: None,
             area_conv: vec![0.0; n],
             area_rad: vec![0.0; n],
             dirty: vec![true; nx],
@@ -1062,9 +1066,16 @@ impl Plate {
     }
 
     /// One evaluation of the heat balance (conduction, losses, the placed flame) from the
-    /// current state, row by row, each row updated as soon as its rate is complete
-    /// ([`Update`]).
+    /// current state ([`sweep_body`](Self::sweep_body)), compiled for AVX2 too ([`sweep`]).
     fn sweep(&mut self, update: Update, region: Region) {
+        sweep(self, update, region);
+    }
+
+    /// [`sweep`](Self::sweep): row by row, each row updated as soon as its rate is complete
+    /// ([`Update`]). Always inlined, so that each of [`sweep`]'s versions compiles it for its
+    /// own target.
+    #[inline(always)]
+    fn sweep_body(&mut self, update: Update, region: Region) {
         let (nx, ny, nz) = (self.nx, self.ny, self.nz);
         let plane = nx * ny;
         let h = self.params.cell;
@@ -1480,18 +1491,25 @@ impl Plate {
         // The Gaussian is separable: one exponential per row and per column, not per cell.
         let two_s2 = 2.0 * f.sigma * f.sigma;
         let mut gy = std::mem::take(&mut self.flame_gy);
-        gy.clear();
-        gy.extend((0..ny).map(|iy| {
-            let (_, y) = self.cell_center(0, iy);
-            (-(y - f.y).powi(2) / two_s2).exp()
-        }));
+        let key = Some((f.y.to_bits(), f.sigma.to_bits()));
+        if self.flame_gy_for != key || gy.len() != ny {
+            gy.clear();
+            gy.extend((0..ny).map(|iy| {
+                let (_, y) = self.cell_center(0, iy);
+                (-(y - f.y).powi(2) / two_s2).exp()
+            }));
+            self.flame_gy_for = key;
+        }
         for ix in lo_x..hi_x {
             let (x, _) = self.cell_center(ix, 0);
             let dx2 = (x - f.x).powi(2);
             let gx = (-dx2 / two_s2).exp();
-            for (iy, &g) in gy.iter().enumerate() {
+            // Only the rows `rows` (a window's sub-step reads no other): the same cells, in the
+            // same order, as testing every row.
+            let (y0, y1) = (rows.start.min(ny), rows.end.min(ny));
+            for (iy, &g) in gy.iter().enumerate().take(y1).skip(y0) {
                 let (_, y) = self.cell_center(ix, iy);
-                if dx2 + (y - f.y).powi(2) > reach * reach || !rows.contains(&iy) {
+                if dx2 + (y - f.y).powi(2) > reach * reach {
                     continue;
                 }
                 let q = q0 * gx * g;
@@ -1620,6 +1638,14 @@ impl Plate {
         self.dirty.fill(false);
         self.any_dirty = false;
     }
+}
+
+/// [`Plate::sweep_body`] compiled twice and chosen once at run time (`multiversion`): its row
+/// loops vectorise, and AVX2 holds four lanes where SSE2 holds two. The same IEEE operations in
+/// the same order in both (Rust contracts nothing to FMA), so the same numbers.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn sweep(plate: &mut Plate, update: Update, region: Region) {
+    plate.sweep_body(update, region);
 }
 
 /// `f_i = face_flux(a_i, b_i)·scale` for the faces between two equally long rows `a` and `b`
