@@ -115,8 +115,8 @@ pub struct KerfParams {
     /// and the melt running down meets the wall's face temperature (extrapolated from the
     /// first two wall cells); and a wall whose face has melted sheds its molten layer — a
     /// volume, the cell's depth past the melting point with the temperature linear across
-    /// it — before its mean is molten (session 6: whole cells made the runoff volume depend
-    /// on the cell size, 814 against 443 mm³ at 0.5 and 0.25 mm).
+    /// it — before its mean is molten (runoff in physical volumes, not whole cells;
+    /// SIM_STATUS.md, session 6, for what that does and does not change on a finer grid).
     pub physical_runoff: bool,
 }
 
@@ -694,13 +694,13 @@ impl Kerf {
         }
         let e = plate.tables().enthalpy(0.5 * (face + p.melt));
         let left = 1.0 - gone;
+        let e_cell = plate.enthalpy_at(i);
         if left - layer < MIN_LAYER {
-            let e_cell = plate.enthalpy_at(i);
+            // The layer and the sliver behind it leave together, with their mixed enthalpy.
             self.open(plate, i);
             self.runoff_cells += 1;
-            return Some((left, e.max(e_cell)));
+            return Some((left, (layer * e + (left - layer) * e_cell) / left));
         }
-        let e_cell = plate.enthalpy_at(i);
         let e_rest = (left * e_cell - layer * e) / (left - layer);
         plate.add_energy(i, e_rest - e_cell);
         if let Some(b) = self.burnt.get_mut(i) {
