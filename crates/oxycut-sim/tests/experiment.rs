@@ -252,3 +252,49 @@ fn the_oxygen_supply_loses_the_fast_cut_on_the_thick_plate_only() {
     assert!(thin >= 0.98, "0.25 in, 3.5 m³/h: {thin}");
     assert!(thick < 0.5, "0.5 in, 3.5 m³/h: {thick}");
 }
+
+/// Item 1's convergence test, on what converges today (SIM_STATUS.md, session 6): the burn.
+/// A 0.5 in cut at 1 cm/s over 20 mm on the grid-consistent configuration (1/16 in layers, the
+/// half-cell surface, physical runoff, no supply limit), at 0.5 mm cells and at half the cell
+/// and the layer: both cut through, the camera declares readiness within 0.25 s of each other,
+/// and the jet burns the same steel to 3 % (measured: 6.30 g on both). The kerf's width and
+/// its runoff do not converge yet (3.41 against 2.72 mm, 209 against 256 mm³) and are not held.
+#[test]
+fn the_burn_converges_with_the_grid() {
+    let mut coarse = ExperimentParams::quick();
+    coarse.path_length = 0.02;
+    coarse.rig.plate.layers = 0;
+    coarse.rig.plate.surface = oxycut_sim::thermal::SurfaceModel::HalfCell;
+    coarse.rig.kerf.physical_runoff = true;
+    let mut fine = coarse;
+    fine.rig.plate.cell = 0.25e-3;
+    fine.rig.plate.layer_thickness = coarse.rig.plate.layer_thickness / 2.0;
+    let cut = |p: &ExperimentParams| {
+        run_cut_open_loop(0.5, OpenLoop::step(0.01), p).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (a, b) = std::thread::scope(|s| {
+        let b = s.spawn(|| cut(&fine));
+        let a = cut(&coarse);
+        (a, b.join().unwrap_or_else(|_| panic!("a cut panicked")))
+    });
+    for (grid, r) in [("0.5 mm", &a), ("0.25 mm", &b)] {
+        assert!(
+            r.summary.success_ratio >= 0.98,
+            "{grid}: {}",
+            r.summary.success_ratio
+        );
+    }
+    let ready = |r: &oxycut_sim::experiment::RunResult| r.summary.preheat_detected.unwrap_or(0.0);
+    assert!(
+        (ready(&a) - ready(&b)).abs() <= 0.25,
+        "ready {} / {} s",
+        ready(&a),
+        ready(&b)
+    );
+    assert!(
+        (a.burnt_mass - b.burnt_mass).abs() <= 0.03 * a.burnt_mass,
+        "burnt {} / {} kg",
+        a.burnt_mass,
+        b.burnt_mass
+    );
+}
