@@ -242,9 +242,24 @@ struct Stages {
     lost: Vec<f64>,
     /// Per cell: the rate of [`Update::Rate`], J/(kg·s).
     rate: Vec<f64>,
-    /// The window's neighbour cells: index, enthalpy at the start, and what the kerf added
-    /// to it since.
-    ghosts: Vec<(usize, f64, f64)>,
+    /// The window's neighbour cells ([`Plate::advance_windowed`]).
+    ghosts: Vec<Ghost>,
+}
+
+/// A cell beside the window while the window is sub-stepped.
+#[derive(Debug, Clone, Copy)]
+struct Ghost {
+    /// Flat index.
+    i: usize,
+    /// Enthalpy at the start, J/kg.
+    e0: f64,
+    /// What the kerf added to it since, J/kg.
+    added: f64,
+    /// Its rate at the start through every face but those to the window (and its losses and
+    /// flame), J/(kg·s).
+    rate: f64,
+    /// The enthalpy it was given before the current sub-step's sweep, J/kg.
+    set: f64,
 }
 
 /// The time integration of the super-step ([`Plate::super_step`]): Runge–Kutta–Legendre
@@ -887,9 +902,13 @@ impl Plate {
         let (a, b) = if ya < yb { (a, b) } else { (0, 0) };
         self.stages.lost.clear();
         self.stages.lost.resize(self.e.len(), 0.0);
-        // The cells beside the window follow their rate at the start (not stepped, only read
-        // by the window's faces to them), and are put back before the super-step, with
-        // whatever the kerf added to them meanwhile.
+        // The cells beside the window are not stepped with it, only read by the window's faces
+        // to them. Meanwhile each follows its rate at the start through its other faces, and
+        // takes at once what the window takes from it (so that it answers within the frame:
+        // taken only after the frame, a frame long against the cell's diffusion time `h²/α`
+        // swapped the two cells' temperatures, frame by frame, and grew). Before the super-step
+        // each is put back to its start with the window's and the kerf's changes; the
+        // super-step then steps its other faces.
         self.stages.ghosts.clear();
         if a < b {
             self.refresh_surfaces();
@@ -918,7 +937,14 @@ impl Plate {
                         for ix in x0..x1 {
                             let i = (iz * ny + iy) * nx + ix;
                             let e0 = self.enthalpy_at(i);
-                            self.stages.ghosts.push((i, e0, 0.0));
+                            let rate = self.stages.rate.get(i).copied().unwrap_or(0.0);
+                            self.stages.ghosts.push(Ghost {
+                                i,
+                                e0,
+                                added: 0.0,
+                                rate,
+                                set: e0,
+                            });
                         }
                     }
                 }
@@ -928,10 +954,11 @@ impl Plate {
         for k in 0..n {
             if a < b {
                 let t = k as f64 * dt;
-                for &(i, e0, added) in &ghosts {
-                    let rate = self.stages.rate.get(i).copied().unwrap_or(0.0);
-                    if !self.is_open(i) {
-                        self.set_enthalpy(i, e0 + added + rate * t);
+                for g in ghosts.iter_mut() {
+                    if !self.is_open(g.i) {
+                        let lost = self.stages.lost.get(g.i).copied().unwrap_or(0.0);
+                        g.set = g.e0 + g.added + g.rate * t - lost;
+                        self.set_enthalpy(g.i, g.set);
                     }
                 }
                 self.refresh_surfaces();
@@ -944,21 +971,26 @@ impl Plate {
                     self.place_flame(flame.as_ref());
                 }
                 self.sweep(Update::Euler(dt), Region::Inside { a, b, ya, yb, dt });
+                if k == 0 {
+                    // The first sweep's take is the window faces' part of the start rate.
+                    for g in ghosts.iter_mut() {
+                        g.rate += self.stages.lost.get(g.i).copied().unwrap_or(0.0) / dt;
+                    }
+                }
                 between(self, k)?;
                 // The sweep leaves the neighbours as set above: any change is the kerf's.
-                for (i, e0, added) in ghosts.iter_mut() {
-                    let rate = self.stages.rate.get(*i).copied().unwrap_or(0.0);
-                    if !self.is_open(*i) {
-                        *added += self.enthalpy_at(*i) - (*e0 + *added + rate * t);
+                for g in ghosts.iter_mut() {
+                    if !self.is_open(g.i) {
+                        g.added += self.enthalpy_at(g.i) - g.set;
                     }
                 }
             } else {
                 between(self, k)?;
             }
         }
-        for &(i, e0, added) in &ghosts {
-            if !self.is_open(i) {
-                self.set_enthalpy(i, e0 + added);
+        for g in &ghosts {
+            if !self.is_open(g.i) {
+                self.set_enthalpy(g.i, g.e0 + g.added);
             }
         }
         self.stages.ghosts = ghosts;
@@ -2112,6 +2144,90 @@ mod tests {
             .fold(0.0, f64::max);
         eprintln!("super-step: largest difference {worst} K");
         assert!(worst < 1.0, "{worst} K");
+        Ok(())
+    }
+
+    /// The windowed step against the explicit one with the same sub-steps, over `frames`
+    /// frames of `frame` s on a `cell` grid: a 1 kW source (the kerf's reaction heat, in
+    /// size) in layer 1 within 1 mm of the centre row under a flame moving at 2 mm/s, the
+    /// window 4 mm either side of the centre row. The largest difference anywhere, K.
+    fn windowed_error(cell: f64, frame: f64, frames: u32) -> Result<f64, SimError> {
+        let speed = 0.002;
+        let mut explicit = Plate::new(PlateParams {
+            length: 0.03,
+            width: 0.016,
+            cell,
+            ..PlateParams::default()
+        })?;
+        let flame = |x0: f64| {
+            move |t: f64| {
+                Some(Flame {
+                    x: x0 + speed * t,
+                    y: 0.0,
+                    power: 700.0,
+                    sigma: 0.004,
+                })
+            }
+        };
+        explicit.advance(0.5, flame(0.01)(0.0).as_ref())?;
+        let mut windowed = explicit.clone();
+        let n = (frame / (0.95 * explicit.stable_dt())).ceil() as usize;
+        let dt = frame / n as f64;
+        let mass = DENSITY * cell * cell * explicit.dz();
+        let (c, half) = (explicit.center_row(), (1e-3 / cell).round() as usize);
+        let heat = |plate: &mut Plate, x: f64| {
+            let Some((ix, _)) = plate.column_at(x, 0.0) else {
+                return;
+            };
+            let cells = (c - half..=c + half).filter_map(|iy| plate.index(ix, iy, 1));
+            let cells: Vec<usize> = cells.collect();
+            for &i in &cells {
+                plate.add_energy(i, 1000.0 * dt / mass / cells.len() as f64);
+            }
+        };
+        let rows = (4e-3 / cell).round() as usize;
+        for f in 0..frames {
+            let x0 = 0.01 + speed * frame * f64::from(f);
+            let at = flame(x0);
+            for k in 0..n {
+                let t = (k as f64 + 0.5) * dt;
+                explicit.step(dt, at(t).as_ref())?;
+                heat(&mut explicit, x0 + speed * t);
+            }
+            let a = ((x0 - 0.005) / cell).floor() as usize;
+            let b = ((x0 + 0.005) / cell).ceil() as usize;
+            let window = (a..b, c - rows..c + rows + 1);
+            windowed.advance_windowed(SuperStep::Rkl1, frame, n, window, &at, &mut |p, k| {
+                heat(p, x0 + speed * (k as f64 + 0.5) * dt);
+                Ok(())
+            })?;
+        }
+        Ok(explicit
+            .temperatures()
+            .iter()
+            .zip(windowed.temperatures())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max))
+    }
+
+    /// The windowed step stays close to the explicit one when a frame is long against a
+    /// cell's diffusion time `h²/α` (a finer grid, or a longer frame): the cells beside the
+    /// window answer what the window sends them within the frame, instead of all at once
+    /// after it, which swapped their temperatures frame by frame and grew.
+    #[test]
+    fn the_windowed_step_is_stable_on_long_frames() -> Result<(), SimError> {
+        let cases = [
+            (0.5e-3, 1.0 / 30.0, 90),
+            (0.5e-3, 0.1, 30),
+            (0.25e-3, 1.0 / 30.0, 90),
+        ];
+        let mut worst = Vec::new();
+        for (cell, frame, frames) in cases {
+            let w = windowed_error(cell, frame, frames)?;
+            eprintln!("cell {cell} m, frame {frame} s: largest difference {w} K");
+            worst.push(w);
+        }
+        assert!(worst.iter().all(|&w| w < 20.0), "{worst:?} K");
         Ok(())
     }
 
