@@ -58,6 +58,7 @@ fn main() {
             "oxygen_flow" => k2.oxygen_flow = x,
             "oxygen_use" => k2.oxygen_use = x,
             "physical_runoff" => k2.physical_runoff = x > 0.0,
+            "slag_temperature" => k2.slag_temperature = x,
             _ => panic!("unknown key {k}"),
         }
     }

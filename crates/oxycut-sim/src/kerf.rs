@@ -118,6 +118,16 @@ pub struct KerfParams {
     /// it — before its mean is molten (runoff in physical volumes, not whole cells;
     /// SIM_STATUS.md, session 6, for what that does and does not change on a finer grid).
     pub physical_runoff: bool,
+    /// Temperature at which the burnt steel leaves the kerf as slag, °C (default 0: off, the
+    /// calibrated model, where a burnt cell takes whatever enthalpy it holds when it is
+    /// removed). When positive, every kilogram burnt carries away the steel's enthalpy at
+    /// this temperature (the tables', liquid above the melting range) and nothing else: what
+    /// the burning cell held beyond that goes, with the reaction heat, to the steel below and
+    /// beside it. How much heat the slag takes is then a mass times a physical enthalpy,
+    /// independent of the grid, where a removed cell's own enthalpy depends on how much of
+    /// the front's heat its width let it collect (SIM_STATUS.md, session 7). ≈1700 °C:
+    /// molten slag, an estimate; with it `heat_share` 1 is the physical balance.
+    pub slag_temperature: f64,
 }
 
 impl Default for KerfParams {
@@ -141,6 +151,7 @@ impl Default for KerfParams {
             oxygen_flow: 0.0,
             oxygen_use: 0.7,
             physical_runoff: false,
+            slag_temperature: 0.0,
         }
     }
 }
@@ -168,6 +179,7 @@ impl KerfParams {
         positive("bridge_skin", self.bridge_skin)?;
         non_negative("oxygen_flow", self.oxygen_flow)?;
         unit_interval("oxygen_use", self.oxygen_use)?;
+        non_negative("slag_temperature", self.slag_temperature)?;
         Ok(())
     }
 }
@@ -228,6 +240,8 @@ pub struct Kerf {
     cell: f64,
     /// Steel burnt so far, kg.
     burnt_mass: f64,
+    /// Enthalpy the burnt steel carried out of the plate so far, J.
+    slag_heat: f64,
     /// Scratch: the cells burning this step (with an oxygen supply).
     front: Vec<Burning>,
 }
@@ -319,6 +333,7 @@ impl Kerf {
             runoff_volume: 0.0,
             reaction_heat: 0.0,
             burnt_mass: 0.0,
+            slag_heat: 0.0,
             cell: plate.params().cell,
             front: Vec::new(),
         })
@@ -348,6 +363,12 @@ impl Kerf {
     /// Steel burnt so far, kg.
     pub fn burnt_mass(&self) -> f64 {
         self.burnt_mass
+    }
+
+    /// Enthalpy the burnt steel carried out of the plate so far, J: each removed cell's own
+    /// (the calibrated model) or, with [`KerfParams::slag_temperature`], the slag's.
+    pub fn slag_heat(&self) -> f64 {
+        self.slag_heat
     }
 
     /// Frozen runoff collected and not yet used by a seal, m³.
@@ -501,7 +522,8 @@ impl Kerf {
 
     /// Burns the fraction `db` of one cell: its reaction heat (`heat_per_burnt` J per kg of
     /// the cell burnt) goes to the steel below and beside it (module docs); a cell burnt
-    /// through is removed.
+    /// through is removed. With a slag temperature the burnt part leaves with the slag's
+    /// enthalpy, and a cell burnt through leaves its own to the same neighbours.
     fn burn_cell(&mut self, plate: &mut Plate, b: Burning, heat_per_burnt: f64, cell_mass: f64) {
         let Burning { ix, iy, iz, i, db } = b;
         if db <= 0.0 || plate.is_open(i) {
@@ -512,9 +534,21 @@ impl Kerf {
         if let Some(burnt) = self.burnt.get_mut(i) {
             *burnt += db;
         }
+        let through = self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12;
         self.burnt_mass += db * cell_mass;
-        let heat = heat_per_burnt * db; // J per kg of this cell
+        let mut heat = heat_per_burnt * db; // J per kg of this cell
         self.reaction_heat += heat * cell_mass;
+        let e_cell = plate.enthalpy_at(i);
+        // J per kg of this cell that leave the plate with the slag.
+        let slag = if p.slag_temperature > 0.0 {
+            let slag = plate.tables().enthalpy(p.slag_temperature) * db;
+            heat += if through { e_cell - slag } else { -slag };
+            slag
+        } else if through {
+            e_cell
+        } else {
+            0.0
+        };
         // The reaction's melt film runs down and along the front: the heat goes to the steel
         // below and beside the burning cell, which itself is being removed; to the cell alone
         // when nothing else is left.
@@ -544,10 +578,12 @@ impl Kerf {
         } else {
             // The last sliver of a column: nothing is left to hold it or to take the heat,
             // the jet blows it out with the slag.
+            self.slag_heat += e_cell * cell_mass;
             self.open(plate, i);
             return;
         }
-        if self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12 {
+        self.slag_heat += slag * cell_mass;
+        if through {
             self.open(plate, i);
         }
     }
