@@ -964,6 +964,56 @@ mod tests {
         Ok(())
     }
 
+    /// What the plate gains is the reaction heat less what the burnt steel carried out, in
+    /// both models; with a slag temperature that is the slag's enthalpy per kilogram burnt,
+    /// whatever the burnt cells held (here 1000 °C steel, slag at 1700 °C).
+    #[test]
+    fn the_slag_carries_its_own_enthalpy_and_nothing_else() -> Result<(), SimError> {
+        for slag_temperature in [0.0, 1700.0] {
+            let mut plate = plate()?;
+            let n = plate.dims();
+            for i in 0..n.0 * n.1 * n.2 {
+                plate.set_open(i, false, Some(1000.0));
+            }
+            let params = KerfParams {
+                slag_temperature,
+                melt: 5000.0, // nothing runs off: the balance is the burn's alone
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            let jet = Jet {
+                x: 0.005,
+                y: 0.0,
+                oxygen: true,
+            };
+            let before = plate.total_enthalpy();
+            for _ in 0..200 {
+                kerf.step(&mut plate, 1e-3, &jet)?;
+            }
+            let gained = plate.total_enthalpy() - before;
+            let balance = kerf.reaction_heat() - kerf.slag_heat();
+            assert!(kerf.burnt_mass() > 0.0);
+            assert!(
+                (gained - balance).abs() < 1e-9 * before,
+                "{slag_temperature}: gained {gained} J, balance {balance} J"
+            );
+            let per_kg = kerf.slag_heat() / kerf.burnt_mass();
+            let cell = plate.tables().enthalpy(1000.0);
+            if slag_temperature > 0.0 {
+                let slag = plate.tables().enthalpy(slag_temperature);
+                assert!(
+                    (per_kg / slag - 1.0).abs() < 0.05,
+                    "{per_kg} J/kg, slag {slag}"
+                );
+            } else {
+                // A removed cell takes what the front above it gave it, too (no conduction
+                // here to carry it away first).
+                assert!(per_kg > 1.5 * cell, "{per_kg} J/kg, 1000 °C steel {cell}");
+            }
+        }
+        Ok(())
+    }
+
     #[test]
     fn cold_steel_or_no_oxygen_does_not_burn() -> Result<(), SimError> {
         let mut plate = plate()?;
