@@ -115,7 +115,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         println!("{back_mm} mm behind the jet (y from the centre, mm: T °C, o open):");
         let c = p.center_row();
-        for iz in 0..nz.min(3) {
+        for iz in 0..nz {
             let mut s = format!("  layer {iz}:");
             for iy in c..ny {
                 let y = (iy - c) as f64 * h * 1e3;
