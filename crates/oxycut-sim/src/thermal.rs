@@ -256,7 +256,7 @@ struct Ghost {
     /// What the kerf added to it since, J/kg.
     added: f64,
     /// Its rate at the start through every face but those to the window (and its losses and
-    /// flame), J/(kg·s).
+    /// flame), J/(kg·s): the whole rate until the first sub-step has measured the window's part.
     rate: f64,
     /// The enthalpy it was given before the current sub-step's sweep, J/kg.
     set: f64,
@@ -862,7 +862,8 @@ impl Plate {
     /// `between(plate, k)` (the kerf's sub-step `k`, which sees the window's temperatures at
     /// its own time); then the rest in one super-step with `scheme` (the flame at
     /// mid-interval). While the window is sub-stepped the cells beside it follow their rate at
-    /// the start (they are only read); what crosses the faces between them is summed and taken
+    /// the start through their other faces, less what the window has taken from them so far
+    /// (they are only read, not stepped); what crosses the faces between them is summed and taken
     /// from those cells at a constant rate during the super-step, so conduction still
     /// conserves enthalpy to rounding. A window covering the plate is the explicit
     /// [`advance`](Self::advance) (with `between`); an empty one a plain super-step after the
@@ -907,8 +908,8 @@ impl Plate {
         // takes at once what the window takes from it (so that it answers within the frame:
         // taken only after the frame, a frame long against the cell's diffusion time `h²/α`
         // swapped the two cells' temperatures, frame by frame, and grew). Before the super-step
-        // each is put back to its start with the window's and the kerf's changes; the
-        // super-step then steps its other faces.
+        // each is put back to its start with the kerf's changes; the super-step then steps its
+        // other faces and takes, at a constant rate, what the window took.
         self.stages.ghosts.clear();
         if a < b {
             self.refresh_surfaces();
