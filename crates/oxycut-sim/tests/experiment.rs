@@ -257,8 +257,10 @@ fn the_oxygen_supply_loses_the_fast_cut_on_the_thick_plate_only() {
 /// A 0.5 in cut at 1 cm/s over 20 mm on the grid-consistent configuration (1/16 in layers, the
 /// half-cell surface, physical runoff, no supply limit), at 0.5 mm cells and at half the cell
 /// and the layer: both cut through, the camera declares readiness within 0.25 s of each other,
-/// and the jet burns the same steel to 3 % (measured: 6.30 g on both). The kerf's width and
-/// its runoff do not converge yet (3.41 against 2.72 mm, 209 against 256 mm³) and are not held.
+/// the jet burns the same steel to 3 % (measured: 6.30 g on both), and the camera sees the same
+/// cut: the mean combustion state over the second half of the cut within 0.05 (measured 0.658 /
+/// 0.639). The kerf's width and its runoff do not converge yet (3.41 against 2.72 mm, 209
+/// against 122 mm³; SIM_STATUS.md, session 7) and are not held.
 #[test]
 fn the_burn_converges_with_the_grid() {
     let mut coarse = ExperimentParams::quick();
@@ -297,4 +299,17 @@ fn the_burn_converges_with_the_grid() {
         a.burnt_mass,
         b.burnt_mass
     );
+    // The camera's state while cutting, over the second half of the cut.
+    let state = |r: &oxycut_sim::experiment::RunResult| {
+        let cut: Vec<f64> = r
+            .samples
+            .iter()
+            .filter(|s| s.velocity > 0.0)
+            .filter_map(|s| s.state)
+            .collect();
+        let half = cut.get(cut.len() / 2..).unwrap_or_default();
+        half.iter().sum::<f64>() / half.len().max(1) as f64
+    };
+    let (sa, sb) = (state(&a), state(&b));
+    assert!(sa > 0.3 && (sa - sb).abs() <= 0.05, "state {sa} / {sb}");
 }
