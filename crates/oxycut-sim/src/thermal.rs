@@ -301,6 +301,12 @@ impl SuperStep {
 /// ≈400–800 explicit steps, and round-off grows with the stage count.
 const MAX_STAGES: usize = 40;
 
+/// The longest coupling of the windowed step, in explicit limits ([`Plate::stable_dt`]): one
+/// frame of 1/30 s on the default grid is ≈10, 0.1 s frames (≈30) and 0.25 mm cells at 30 fps
+/// (≈37) stay within 15 K of the explicit scheme; at ≈70 and ≈145 the cells beside the window
+/// overshoot (`the_windowed_step_is_stable_on_long_frames`).
+const MAX_COUPLING: f64 = 32.0;
+
 /// How [`Plate::sweep`] turns a row's rate `M` into its new enthalpy.
 #[derive(Debug, Clone, Copy)]
 enum Update {
@@ -865,9 +871,10 @@ impl Plate {
     /// the start through their other faces, less what the window has taken from them so far
     /// (they are only read, not stepped); what crosses the faces between them is summed and taken
     /// from those cells at a constant rate during the super-step, so conduction still
-    /// conserves enthalpy to rounding. A window covering the plate is the explicit
-    /// [`advance`](Self::advance) (with `between`); an empty one a plain super-step after the
-    /// `between` calls.
+    /// conserves enthalpy to rounding. A duration longer than 32 explicit limits is split into
+    /// as many such couplings as it needs (the window's and the rest's exchange overshoots
+    /// beyond). A window covering the plate is the explicit [`advance`](Self::advance) (with
+    /// `between`); an empty one a plain super-step after the `between` calls.
     ///
     /// # Errors
     /// [`SimError::InvalidParameter`] for a negative or non-finite duration or `n = 0`;
@@ -878,7 +885,7 @@ impl Plate {
         scheme: SuperStep,
         duration: f64,
         n: usize,
-        (columns, rows): (std::ops::Range<usize>, std::ops::Range<usize>),
+        window: (std::ops::Range<usize>, std::ops::Range<usize>),
         flame_at: &dyn Fn(f64) -> Option<Flame>,
         between: &mut dyn FnMut(&mut Plate, usize) -> Result<(), SimError>,
     ) -> Result<(), SimError> {
@@ -895,6 +902,37 @@ impl Plate {
         if dt > limit {
             return Err(SimError::UnstableStep { dt, limit });
         }
+        // The window and the rest exchange heat once per coupling: longer than
+        // `MAX_COUPLING` explicit limits, a coupling lets the cells on either side of the
+        // window's edge overshoot each other (`the_windowed_step_is_stable_on_long_frames`).
+        let couplings = ((duration / (MAX_COUPLING * limit)).ceil().max(1.0) as usize).min(n);
+        for c in 0..couplings {
+            let (k0, k1) = (c * n / couplings, (c + 1) * n / couplings);
+            let t0 = k0 as f64 * dt;
+            self.advance_coupled(
+                scheme,
+                (k1 - k0) as f64 * dt,
+                k1 - k0,
+                window.clone(),
+                &|t| flame_at(t0 + t),
+                &mut |plate, k| between(plate, k0 + k),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// One coupling of [`advance_windowed`](Self::advance_windowed): the window's `n`
+    /// sub-steps, then the super-step of the rest.
+    fn advance_coupled(
+        &mut self,
+        scheme: SuperStep,
+        duration: f64,
+        n: usize,
+        (columns, rows): (std::ops::Range<usize>, std::ops::Range<usize>),
+        flame_at: &dyn Fn(f64) -> Option<Flame>,
+        between: &mut dyn FnMut(&mut Plate, usize) -> Result<(), SimError>,
+    ) -> Result<(), SimError> {
+        let dt = duration / n.max(1) as f64;
         let (nx, ny, nz) = (self.nx, self.ny, self.nz);
         let a = columns.start.min(nx);
         let b = columns.end.clamp(a, nx);
@@ -2214,13 +2252,18 @@ mod tests {
     /// The windowed step stays close to the explicit one when a frame is long against a
     /// cell's diffusion time `h²/α` (a finer grid, or a longer frame): the cells beside the
     /// window answer what the window sends them within the frame, instead of all at once
-    /// after it, which swapped their temperatures frame by frame and grew.
+    /// after it, which swapped their temperatures frame by frame and grew (before: 0.69 /
+    /// 1053 / 1882 K in the first three cases), and a frame longer than `MAX_COUPLING`
+    /// explicit limits is split (0.25 s frames gave 1178 K without; 0.125 mm cells at 30 fps,
+    /// too slow for the default test, 1902 K, with the split 0.35 K). Measured: 1.24 / 7.5 /
+    /// 4.1 / 5.7 K.
     #[test]
     fn the_windowed_step_is_stable_on_long_frames() -> Result<(), SimError> {
         let cases = [
             (0.5e-3, 1.0 / 30.0, 90),
             (0.5e-3, 0.1, 30),
             (0.25e-3, 1.0 / 30.0, 90),
+            (0.5e-3, 0.25, 12),
         ];
         let mut worst = Vec::new();
         for (cell, frame, frames) in cases {
