@@ -259,8 +259,8 @@ fn the_oxygen_supply_loses_the_fast_cut_on_the_thick_plate_only() {
 /// and the layer: both cut through, the camera declares readiness within 0.25 s of each other,
 /// the jet burns the same steel to 3 % (measured: 6.30 g on both), and the camera sees the same
 /// cut: the mean combustion state over the second half of the cut within 0.05 (measured 0.658 /
-/// 0.639). The kerf's width and its runoff do not converge yet (3.41 against 2.72 mm, 209
-/// against 122 mm³; SIM_STATUS.md, session 7) and are not held.
+/// 0.639). The kerf's width and its runoff do not converge yet (3.41 against 2.71 mm, 209
+/// against 120 mm³; SIM_STATUS.md, session 7) and are not held.
 #[test]
 fn the_burn_converges_with_the_grid() {
     let mut coarse = ExperimentParams::quick();
