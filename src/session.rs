@@ -7,7 +7,8 @@
 //!   robot framework calls it from its own loop and applies the output to its hardware, and
 //!   reports what it could not apply with [`CuttingSession::actuator_fault`].
 //! - [`CuttingSession::run`]: a blocking loop that drives a [`Camera`] and a [`Torch`] and
-//!   streams telemetry, until the path's end, a stop, or a fault.
+//!   streams telemetry, until the path's end, a stop, or a fault. [`CuttingSession::run_until`]
+//!   pauses it when a phase begins (a simulator forks one preheat into several cuts there).
 //!
 //! # Supervisor
 //! On any of these faults the same tick's output disengages the oxygen and commands speed 0,
@@ -293,7 +294,7 @@ impl OpenLoop {
     }
 }
 
-/// Invalid session parameters.
+/// Invalid session parameters, or parameters given too late ([`SessionError::CuttingStarted`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SessionError {
@@ -329,6 +330,10 @@ pub enum SessionError {
         /// The rule it breaks.
         reason: &'static str,
     },
+    /// [`CuttingSession::with_control`] on a session that has processed a control tick or has
+    /// stopped: the controller in use is not replaced mid-cut.
+    #[error("the controller cannot be replaced once cutting has begun")]
+    CuttingStarted,
 }
 
 /// Why the supervisor stopped the cut.
@@ -519,6 +524,9 @@ pub struct CuttingSession {
     open_loop: Option<OpenLoop>,
     /// Speed of the latest control command, m/s (0 before the first control tick).
     commanded_speed: f64,
+    /// Whether a control tick has been processed (the controller's output may have moved the
+    /// torch).
+    cutting: bool,
     /// The operator's trigger, shared with every [`ControlTrigger`] handed out.
     trigger: ControlTrigger,
     /// The operator's stop button, shared with every [`StopHandle`] handed out.
@@ -573,6 +581,7 @@ impl CuttingSession {
             analyzed: false,
             open_loop: None,
             commanded_speed: 0.0,
+            cutting: false,
             trigger: ControlTrigger::default(),
             stop_handle: StopHandle::default(),
             conditioning_since: None,
@@ -631,6 +640,52 @@ impl CuttingSession {
     /// The open-loop mode's control-phase speed, if set (m/s).
     pub fn constant_speed(&self) -> Option<f64> {
         self.open_loop.map(|o| o.speed)
+    }
+
+    /// The same session with other controller parameters (paper §6 C), e.g. another
+    /// [`ControlLaw`](crate::control::ControlLaw): a new controller at rest, as if the session
+    /// had been created with `control` in [`SessionParams::control`] (the telemetry's references
+    /// follow them too). Only before cutting: in calibration, in conditioning, or in control
+    /// before its first tick — a session [`run_until`](Self::run_until) paused at
+    /// [`Phase::Control`], so that one preheat can be continued with several controllers (a
+    /// simulator's comparison runs).
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use oxycut::{control::{ControlLaw, ControlParams}, path::CutPath};
+    /// use oxycut::session::{CuttingSession, SessionParams};
+    /// let path = CutPath::straight(Point3::origin(), Point3::new(0.05, 0.0, 0.0))?;
+    /// let settled = ControlParams { law: ControlLaw::Settled, ..ControlParams::default() };
+    /// let session = CuttingSession::new(SessionParams::default(), path)?.with_control(settled)?;
+    /// assert_eq!(session.control_params().law, ControlLaw::Settled);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SessionError::Control`] for invalid parameters ([`SpeedController::new`]),
+    /// [`SessionError::CuttingStarted`] once a control tick has been processed or the session
+    /// has stopped. The session is unchanged then.
+    pub fn with_control(mut self, control: ControlParams) -> Result<Self, SessionError> {
+        if self.cutting || self.phase.is_stopped() {
+            return Err(SessionError::CuttingStarted);
+        }
+        let mut controller = SpeedController::new(control)?;
+        if self.phase == Phase::Control {
+            // As `enter_control` left the old one: integrating from the last frame.
+            if let Some(t) = self.last_t {
+                // last_t is finite (checked on every frame), which is all start_at requires.
+                let _ = controller.start_at(t);
+            }
+        }
+        self.controller = controller;
+        self.params.control = control;
+        Ok(self)
+    }
+
+    /// The controller's parameters (paper §6 C): [`SessionParams::control`], or those of
+    /// [`with_control`](Self::with_control).
+    pub fn control_params(&self) -> &ControlParams {
+        &self.params.control
     }
 
     /// The current phase.
@@ -819,6 +874,71 @@ impl CuttingSession {
         self.output(t, processed_in)
     }
 
+    /// [`run`](Self::run), pausing once the session has entered phase `until`: after the tick
+    /// that changed its phase to `until` (or a later phase of the sequence calibration →
+    /// conditioning → control), before the next frame is read. Returns `None` when paused,
+    /// and `Some` of why the session stopped when it stopped first (as [`run`](Self::run) returns
+    /// it; with `until` [`Phase::Finished`] or [`Phase::Aborted`] it never pauses).
+    ///
+    /// A session already in `until` or later, and still running, returns `None` at once without
+    /// touching the camera, the torch or the telemetry.
+    ///
+    /// [`run`](Self::run) (or `run_until` again) resumes: the telemetry, the torch's commands and
+    /// the stop are then exactly those of one uninterrupted `run`, except that the resuming call
+    /// stops the torch once more before its first frame (as `run` always does). A pause only
+    /// ever falls on a phase change into conditioning or control, where the torch stands still
+    /// with the oxygen off, so that stop changes nothing; the telemetry has been flushed then
+    /// (as on every phase change). Paused at [`Phase::Control`], the session has not cut yet:
+    /// a clone of it (with a clone of a simulated camera) can be continued in another speed mode
+    /// ([`with_open_loop`](Self::with_open_loop), [`with_control`](Self::with_control)), one
+    /// preheat for several cuts.
+    ///
+    /// Nothing of the supervisor is suspended: on a live rig, frames keep arriving during a
+    /// pause, and a resumed session whose next frame comes more than
+    /// [`SupervisorParams::max_dt`] after the last one aborts ([`Fault::FrameIntervalTooLong`]).
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use oxycut::{path::CutPath, session::{CuttingSession, Phase, SessionParams}};
+    /// use oxycut::hardware::{Camera, ErrorType, Frame, Torch};
+    /// # struct NoCamera;
+    /// # impl ErrorType for NoCamera { type Error = core::convert::Infallible; }
+    /// # impl Camera for NoCamera {
+    /// #     fn next_frame(&mut self) -> Result<Option<Frame<'_>>, Self::Error> { Ok(None) }
+    /// # }
+    /// # struct Still;
+    /// # impl ErrorType for Still { type Error = core::convert::Infallible; }
+    /// # impl Torch for Still {
+    /// #     fn apply(&mut self, _: &oxycut::path::MotionCommand) -> Result<(), Self::Error> { Ok(()) }
+    /// #     fn set_oxygen(&mut self, _: bool) -> Result<(), Self::Error> { Ok(()) }
+    /// #     fn stop(&mut self) -> Result<(), Self::Error> { Ok(()) }
+    /// # }
+    /// let path = CutPath::straight(Point3::origin(), Point3::new(0.05, 0.0, 0.0))?;
+    /// let mut session = CuttingSession::new(SessionParams::default(), path)?;
+    /// let (mut camera, mut torch) = (NoCamera, Still); // a camera whose stream has ended
+    /// let mut samples = Vec::new();
+    /// match session.run_until(Phase::Control, &mut camera, &mut torch, &mut samples) {
+    ///     None => { /* preheated: clone the session, or resume with `run` */ }
+    ///     Some(reason) => println!("stopped before cutting: {reason:?}"),
+    /// }
+    /// # assert_eq!(session.phase(), Phase::Aborted);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn run_until<C, T, S>(
+        &mut self,
+        until: Phase,
+        camera: &mut C,
+        torch: &mut T,
+        telemetry: &mut S,
+    ) -> Option<StopReason>
+    where
+        C: Camera + ?Sized,
+        T: Torch + ?Sized,
+        S: TelemetrySink + ?Sized,
+    {
+        self.drive(camera, torch, telemetry, Some(until))
+    }
+
     /// Runs the session on a rig until the path's end, a fault, or the camera's end of stream:
     /// reads frames, applies each output to the torch, records every sample to `telemetry` and
     /// flushes it on each phase change and at the end. Returns why it stopped (also
@@ -844,6 +964,33 @@ impl CuttingSession {
         T: Torch + ?Sized,
         S: TelemetrySink + ?Sized,
     {
+        match self.drive(camera, torch, telemetry, None) {
+            Some(reason) => reason,
+            // Without a phase to pause at, `drive` only returns once stopped.
+            None => self.stop_reason.clone().unwrap_or(StopReason::Requested),
+        }
+    }
+
+    /// The loop of [`run`](Self::run) and [`run_until`](Self::run_until): `None` when it paused
+    /// at `until`.
+    fn drive<C, T, S>(
+        &mut self,
+        camera: &mut C,
+        torch: &mut T,
+        telemetry: &mut S,
+        until: Option<Phase>,
+    ) -> Option<StopReason>
+    where
+        C: Camera + ?Sized,
+        T: Torch + ?Sized,
+        S: TelemetrySink + ?Sized,
+    {
+        let paused = |phase: Phase| {
+            !phase.is_stopped() && until.is_some_and(|until| stage(phase) >= stage(until))
+        };
+        if paused(self.phase) {
+            return None;
+        }
         let mut oxygen = false;
         // The first telemetry error after the session stopped.
         let mut lost: Option<String> = None;
@@ -889,6 +1036,11 @@ impl CuttingSession {
                     self.telemetry_failed(torch, telemetry, e.to_string(), &mut lost);
                 }
             }
+            // Only a running session pauses, so nothing was lost: `lost` is only set once
+            // stopped.
+            if paused(self.phase) {
+                return None;
+            }
         }
         if let Err(e) = telemetry.flush() {
             lost.get_or_insert(e.to_string());
@@ -903,7 +1055,7 @@ impl CuttingSession {
                 }),
             });
         }
-        self.stop_reason.clone().unwrap_or(StopReason::Requested)
+        Some(self.stop_reason.clone().unwrap_or(StopReason::Requested))
     }
 
     /// A telemetry error in [`run`](Self::run): stops the torch, then aborts a running session
@@ -1049,6 +1201,7 @@ impl CuttingSession {
     }
 
     fn control(&mut self, frame: Frame<'_>, dt: f64) -> Result<(), Fault> {
+        self.cutting = true;
         let t = frame.timestamp;
         // The torch moved at the previous command's speed since the last frame.
         self.position += self.commanded_speed * dt;
@@ -1172,6 +1325,16 @@ impl CuttingSession {
     }
 }
 
+/// The position of `phase` in the sequence calibration → conditioning → control → stopped.
+fn stage(phase: Phase) -> u8 {
+    match phase {
+        Phase::Calibration => 0,
+        Phase::Conditioning => 1,
+        Phase::Control => 2,
+        Phase::Finished | Phase::Aborted => 3,
+    }
+}
+
 /// The arc length of the point of `path` nearest to `point` (paper §4's path, projected
 /// segment by segment); between equally near points, the one nearest to arc length `near`.
 fn project(path: &CutPath, point: &Point3<f64>, near: f64) -> f64 {
@@ -1225,6 +1388,291 @@ fn apply<T: Torch + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{
+        control::ControlLaw,
+        hardware::ErrorType,
+        synthetic::{flame_frame, SyntheticPool},
+        vision::FrameView,
+    };
+    use image::RgbImage;
+
+    /// A camera replaying `(timestamp, image)` frames, then the end of its stream; cloned with
+    /// its position, like a simulated camera.
+    #[derive(Clone)]
+    struct Script {
+        frames: Vec<(f64, RgbImage)>,
+        next: usize,
+    }
+
+    impl ErrorType for Script {
+        type Error = ErrorKind;
+    }
+
+    impl Camera for Script {
+        fn next_frame(&mut self) -> Result<Option<Frame<'_>>, ErrorKind> {
+            let k = self.next;
+            self.next += 1;
+            Ok(self.frames.get(k).map(|(t, image)| Frame {
+                timestamp: *t,
+                image: FrameView::from(image),
+            }))
+        }
+    }
+
+    /// 3 flame frames, then `pool` frames of a pool whose size swings (the state crosses
+    /// `s*`, so the controller accelerates and brakes), at 30 fps.
+    fn script(pool: usize) -> Script {
+        let (w, h) = (160, 120);
+        let flame = flame_frame(w, h, (80.0, 60.0), 4.0, 7);
+        let mut frames: Vec<(usize, RgbImage)> = (0..3).map(|k| (k, flame.clone())).collect();
+        frames.extend((3..3 + pool).map(|k| {
+            let image = SyntheticPool {
+                center: (80.0, 60.0),
+                radius: 18.0 + 10.0 * (0.3 * k as f64).sin(),
+                aspect: 0.9,
+                lobes: Vec::new(),
+                ..SyntheticPool::default()
+            }
+            .render(w, h);
+            (k, image)
+        }));
+        Script {
+            frames: frames
+                .into_iter()
+                .map(|(k, image)| (k as f64 / 30.0, image))
+                .collect(),
+            next: 0,
+        }
+    }
+
+    /// Every torch call: `Some(speed)` an apply, `None` a stop, oxygen as `Ok`.
+    #[derive(Debug, Clone, Default, PartialEq)]
+    struct Calls(Vec<Result<Option<f64>, bool>>);
+
+    impl ErrorType for Calls {
+        type Error = ErrorKind;
+    }
+
+    impl Torch for Calls {
+        fn apply(&mut self, command: &MotionCommand) -> Result<(), ErrorKind> {
+            self.0.push(Ok(Some(command.speed)));
+            Ok(())
+        }
+        fn set_oxygen(&mut self, engaged: bool) -> Result<(), ErrorKind> {
+            self.0.push(Err(engaged));
+            Ok(())
+        }
+        fn stop(&mut self) -> Result<(), ErrorKind> {
+            self.0.push(Ok(None));
+            Ok(())
+        }
+    }
+
+    fn session(conditioning: Conditioning) -> CuttingSession {
+        let params = SessionParams {
+            calibration: crate::vision::CalibrationParams {
+                frames: 3,
+                max_spread: 2.0,
+            },
+            conditioning,
+            ..SessionParams::default()
+        };
+        let path = CutPath::straight(Point3::origin(), Point3::new(0.004, 0.0, 0.0));
+        match path.map(|path| CuttingSession::new(params, path)) {
+            Ok(Ok(session)) => session,
+            e => panic!("{e:?}"),
+        }
+    }
+
+    /// What a session did: its stop, telemetry and torch calls.
+    #[derive(Debug, PartialEq)]
+    struct Cut {
+        reason: StopReason,
+        samples: Vec<Sample>,
+        calls: Calls,
+    }
+
+    fn run(mut session: CuttingSession, mut camera: Script) -> Cut {
+        let (mut calls, mut samples) = (Calls::default(), Vec::new());
+        let reason = session.run(&mut camera, &mut calls, &mut samples);
+        Cut {
+            reason,
+            samples,
+            calls,
+        }
+    }
+
+    /// `one` with a stop inserted after `at` torch calls: what a resumed run adds.
+    fn with_resume_stop(mut one: Cut, at: usize) -> Cut {
+        one.calls.0.insert(at, Ok(None));
+        one
+    }
+
+    #[test]
+    fn running_until_control_then_resuming_is_one_run() {
+        for conditioning in [Conditioning::Frames(2), Conditioning::Frames(0)] {
+            let one = run(session(conditioning), script(60));
+            assert!(
+                matches!(one.reason, StopReason::PathComplete),
+                "{:?}",
+                one.reason
+            );
+            let (mut paused, mut camera) = (session(conditioning), script(60));
+            let (mut calls, mut samples) = (Calls::default(), Vec::new());
+            let none = paused.run_until(Phase::Control, &mut camera, &mut calls, &mut samples);
+            assert_eq!(none, None);
+            assert_eq!(paused.phase(), Phase::Control);
+            // Paused on the tick that entered control: the torch still, oxygen never on.
+            let at = calls.0.len();
+            assert_eq!(calls.0.last(), Some(&Ok(Some(0.0))));
+            assert!(!calls.0.contains(&Err(true)));
+            let entered_from = if conditioning == Conditioning::Frames(0) {
+                Phase::Calibration
+            } else {
+                Phase::Conditioning
+            };
+            assert_eq!(samples.last().map(|s| s.phase), Some(entered_from));
+            // Already there: nothing happens.
+            assert_eq!(
+                paused.run_until(Phase::Conditioning, &mut camera, &mut calls, &mut samples),
+                None
+            );
+            assert_eq!(calls.0.len(), at);
+            let reason = paused.run(&mut camera, &mut calls, &mut samples);
+            let resumed = Cut {
+                reason,
+                samples,
+                calls,
+            };
+            assert_eq!(resumed, with_resume_stop(one, at), "{conditioning:?}");
+        }
+    }
+
+    #[test]
+    fn pausing_at_every_phase_and_never_is_one_run() {
+        let one = run(session(Conditioning::Frames(2)), script(60));
+        let (mut session, mut camera) = (session(Conditioning::Frames(2)), script(60));
+        let (mut calls, mut samples) = (Calls::default(), Vec::new());
+        let mut stops = Vec::new();
+        for phase in [Phase::Conditioning, Phase::Control] {
+            assert_eq!(
+                session.run_until(phase, &mut camera, &mut calls, &mut samples),
+                None
+            );
+            assert_eq!(session.phase(), phase);
+            stops.push(calls.0.len());
+        }
+        // Until a stopped phase: to the end, as `run`.
+        let reason = session.run_until(Phase::Finished, &mut camera, &mut calls, &mut samples);
+        let mut expected = one;
+        // Each pause's index counts the stops of the resumes before it.
+        for at in stops {
+            expected = with_resume_stop(expected, at);
+        }
+        assert_eq!(reason.as_ref(), Some(&expected.reason));
+        let resumed = Cut {
+            reason: expected.reason.clone(),
+            samples,
+            calls,
+        };
+        assert_eq!(resumed, expected);
+    }
+
+    #[test]
+    fn a_session_that_stops_before_the_pause_returns_why() {
+        // The stream ends during calibration.
+        let one = run(session(Conditioning::Frames(2)), script(0));
+        let (mut session, mut camera) = (session(Conditioning::Frames(2)), script(0));
+        let (mut calls, mut samples) = (Calls::default(), Vec::new());
+        let reason = session.run_until(Phase::Control, &mut camera, &mut calls, &mut samples);
+        assert_eq!(reason, Some(StopReason::Fault(Fault::EndOfStream)));
+        assert_eq!((samples, calls), (one.samples, one.calls));
+        assert_eq!(session.phase(), Phase::Aborted);
+    }
+
+    #[test]
+    fn a_clone_paused_at_control_continues_in_any_mode_as_a_session_made_so() {
+        let (mut shared, mut camera) = (session(Conditioning::Frames(2)), script(60));
+        let (mut calls, mut samples) = (Calls::default(), Vec::new());
+        assert_eq!(
+            shared.run_until(Phase::Control, &mut camera, &mut calls, &mut samples),
+            None
+        );
+        let at = calls.0.len();
+        type Mode = fn(CuttingSession) -> Result<CuttingSession, SessionError>;
+        let modes: [(&str, Mode); 3] = [
+            ("controlled", Ok),
+            ("open loop", |s| s.with_open_loop(OpenLoop::step(0.012))),
+            ("settled", |s| {
+                s.with_control(ControlParams {
+                    law: ControlLaw::Settled,
+                    ..ControlParams::default()
+                })
+            }),
+        ];
+        let mut ends = Vec::new();
+        for (name, mode) in modes {
+            let alone = mode(session(Conditioning::Frames(2))).map(|s| run(s, script(60)));
+            let (fork, mut camera, mut calls, mut samples) = (
+                mode(shared.clone()),
+                camera.clone(),
+                calls.clone(),
+                samples.clone(),
+            );
+            let forked = fork.map(|mut fork| {
+                let reason = fork.run(&mut camera, &mut calls, &mut samples);
+                Cut {
+                    reason,
+                    samples,
+                    calls,
+                }
+            });
+            assert_eq!(forked, alone.map(|one| with_resume_stop(one, at)), "{name}");
+            ends.push(forked.map(|c| c.samples.last().map(|s| (s.t, s.position))));
+        }
+        // Three different cuts from one preheat.
+        assert!(ends.windows(2).all(|w| w[0] != w[1]), "{ends:?}");
+    }
+
+    #[test]
+    fn the_controller_is_only_replaced_before_cutting() {
+        let settled = ControlParams {
+            law: ControlLaw::Settled,
+            ..ControlParams::default()
+        };
+        let (mut cutting, mut camera) = (session(Conditioning::Frames(2)), script(60));
+        let (mut calls, mut samples) = (Calls::default(), Vec::new());
+        let _ = cutting.run_until(Phase::Control, &mut camera, &mut calls, &mut samples);
+        // One control tick: now cutting.
+        let frame = camera.next_frame().ok().flatten();
+        if let Some(frame) = frame {
+            let _ = cutting.tick(frame);
+        }
+        assert_eq!(cutting.phase(), Phase::Control);
+        assert_eq!(
+            cutting.clone().with_control(settled).err(),
+            Some(SessionError::CuttingStarted)
+        );
+        let mut stopped = session(Conditioning::Frames(2));
+        let _ = stopped.request_stop();
+        assert_eq!(
+            stopped.with_control(settled).err(),
+            Some(SessionError::CuttingStarted)
+        );
+        let bad = ControlParams {
+            gain: -1.0,
+            ..ControlParams::default()
+        };
+        assert!(matches!(
+            session(Conditioning::Frames(2)).with_control(bad),
+            Err(SessionError::Control(_))
+        ));
+        let fresh = session(Conditioning::Frames(2)).with_control(settled);
+        assert_eq!(
+            fresh.map(|s| s.control_params().law).ok(),
+            Some(ControlLaw::Settled)
+        );
+    }
 
     #[test]
     fn projection_on_a_polyline_is_the_nearest_arc_length() -> Result<(), crate::path::PathError> {
