@@ -10,10 +10,12 @@
 //! moves the torch onto the plate to preheat). The torch's commands arrive through
 //! [`SimRig::torch`], a handle sharing the rig's actuator state, like a separate device.
 //!
-//! Not `Send`: create a rig on the thread that runs it.
+//! A rig is `Send` and `Clone`: a clone is an independent copy of the plate, the kerf, the
+//! camera (its noise continues as the original's would) and the torch state, with a torch handle
+//! of its own ([`SimRig::torch`]), so that one simulated preheat can be continued in several
+//! ways ([`experiment::preheat`](crate::experiment::preheat)).
 
-use std::cell::Cell;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex, PoisonError};
 
 use image::RgbImage;
 
@@ -93,10 +95,39 @@ struct Controls {
     oxygen: bool,
 }
 
-/// The torch side of a [`SimRig`]: a handle that shares the rig's actuator state.
-#[derive(Debug, Clone)]
+/// The actuator state a rig shares with its torch handles.
+#[derive(Debug, Default)]
+struct SharedControls(Arc<Mutex<Controls>>);
+
+impl SharedControls {
+    fn get(&self) -> Controls {
+        // Only plain values are ever written under the lock: a poisoned one still holds them.
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    fn set(&self, controls: Controls) {
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner) = controls;
+    }
+
+    /// Another handle to the same state.
+    fn share(&self) -> Self {
+        Self(Arc::clone(&self.0))
+    }
+}
+
+/// The torch side of a [`SimRig`]: a handle that shares the rig's actuator state (a clone of
+/// the handle shares it too; a clone of the rig does not).
+#[derive(Debug)]
 pub struct SimTorch {
-    controls: Rc<Cell<Controls>>,
+    controls: SharedControls,
+}
+
+impl Clone for SimTorch {
+    fn clone(&self) -> Self {
+        Self {
+            controls: self.controls.share(),
+        }
+    }
 }
 
 impl ErrorType for SimTorch {
@@ -140,9 +171,30 @@ pub struct SimRig {
     frame: u64,
     t: f64,
     position: f64,
-    controls: Rc<Cell<Controls>>,
+    controls: SharedControls,
     ignition: Option<f64>,
     on_plate_since: Option<f64>,
+}
+
+/// An independent copy: the same plate, kerf, camera state (the noise of its next frames is the
+/// original's) and torch commands, but actuator state of its own: the original's torch handles
+/// do not command the clone; take the clone's from its [`SimRig::torch`].
+impl Clone for SimRig {
+    fn clone(&self) -> Self {
+        Self {
+            params: self.params,
+            plate: self.plate.clone(),
+            kerf: self.kerf.clone(),
+            renderer: self.renderer.clone(),
+            image: self.image.clone(),
+            frame: self.frame,
+            t: self.t,
+            position: self.position,
+            controls: SharedControls(Arc::new(Mutex::new(self.controls.get()))),
+            ignition: self.ignition,
+            on_plate_since: self.on_plate_since,
+        }
+    }
 }
 
 impl SimRig {
@@ -192,7 +244,7 @@ impl SimRig {
             frame: 0,
             t: 0.0,
             position: 0.0,
-            controls: Rc::new(Cell::new(Controls::default())),
+            controls: SharedControls::default(),
             ignition: None,
             on_plate_since: None,
         })
@@ -201,7 +253,7 @@ impl SimRig {
     /// The torch handle to give [`CuttingSession::run`](oxycut::session::CuttingSession::run).
     pub fn torch(&self) -> SimTorch {
         SimTorch {
-            controls: Rc::clone(&self.controls),
+            controls: self.controls.share(),
         }
     }
 
@@ -485,6 +537,42 @@ mod tests {
             let t = frame.unwrap_or(f64::NAN);
             assert!((t - f64::from(k) / 30.0).abs() < 1e-12, "frame {k} at {t}");
         }
+        Ok(())
+    }
+
+    #[test]
+    fn a_clone_renders_what_the_original_would_and_has_its_own_torch() -> Result<(), SimError> {
+        let mut rig = small(30.0)?;
+        let mut torch = rig.torch();
+        for _ in 0..3 {
+            rig.next_frame()?;
+        }
+        let Ok(()) = torch.set_oxygen(true);
+        let mut copy = rig.clone();
+        let mut copy_torch = copy.torch();
+        for _ in 0..3 {
+            let a = rig
+                .next_frame()?
+                .map(|f| (f.timestamp, f.image.to_rgb_image()));
+            let b = copy
+                .next_frame()?
+                .map(|f| (f.timestamp, f.image.to_rgb_image()));
+            assert!(a.is_some() && a == b);
+        }
+        assert_eq!(copy.plate().temperatures(), rig.plate().temperatures());
+        // Commands to one reach only that one.
+        let Ok(()) = copy_torch.stop();
+        assert!(rig.controls.get().oxygen && !copy.controls.get().oxygen);
+        let path = oxycut::path::CutPath::straight(
+            nalgebra::Point3::origin(),
+            nalgebra::Point3::new(0.01, 0.0, 0.0),
+        )
+        .map_err(|e| SimError::Session(e.to_string()))?;
+        let Ok(()) = torch.apply(&path.command(0.0, 0.01));
+        assert_eq!(
+            (rig.controls.get().speed, copy.controls.get().speed),
+            (0.01, 0.0)
+        );
         Ok(())
     }
 
