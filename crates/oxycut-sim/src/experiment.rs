@@ -6,6 +6,10 @@
 //! ([`Conditioning::Automatic`]) at the path's start, control, the supervisor active throughout.
 //! The constant modes only replace the controller's output during control
 //! ([`CuttingSession::with_constant_speed`]).
+//!
+//! So the modes of one plate are the same run until control begins: [`preheat`] calibrates and
+//! preheats a plate once and [`Preheated::run`] continues a copy of it in each mode, with the
+//! results [`run_cut`] gives ([`run_plate_modes`] does both, one mode after the other).
 
 use nalgebra::Point3;
 
@@ -16,7 +20,7 @@ use crate::{
     SimError,
 };
 use oxycut::{
-    control::ControlLaw,
+    control::{ControlLaw, ControlParams},
     path::CutPath,
     session::{Conditioning, CuttingSession, OpenLoop, Phase, SessionParams, StopReason},
     telemetry::{Sample, TelemetryError, TelemetrySink},
@@ -282,6 +286,188 @@ fn run_with(
     params: &ExperimentParams,
     on_progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, SimError> {
+    let (mut rig, session) = setup(thickness_in, params)?;
+    let mut session = with_mode(session, mode, open_loop, params)?;
+    let mut torch = rig.torch();
+    let mut samples: Vec<Sample> = Vec::new();
+    let reason = session.run(
+        &mut rig,
+        &mut torch,
+        &mut ProgressSink {
+            samples: &mut samples,
+            path_length: params.path_length,
+            on_progress,
+        },
+    );
+    finish(thickness_in, mode, params, rig, &session, samples, &reason)
+}
+
+/// A plate of `thickness_in` inches calibrated and preheated by [`preheat`]: the shared part of
+/// its runs, which [`Preheated::run`] continues in any mode.
+///
+/// Until the first control tick the modes do not differ (the constant speeds and the settled
+/// law only act on control; before it the torch stands still, oxygen off), so a run continued
+/// from here is bit for bit the run [`run_cut`] makes: the same telemetry, cut and summary.
+/// `Send + Sync`: the modes can continue from one preheat on several threads.
+#[derive(Debug, Clone)]
+pub struct Preheated {
+    thickness_in: f64,
+    params: ExperimentParams,
+    rig: SimRig,
+    session: CuttingSession,
+    samples: Vec<Sample>,
+    stopped: Option<StopReason>,
+}
+
+/// Calibrates and preheats a fresh plate of `thickness_in` inches as every run of the experiment
+/// does (the session of `params.session`, run until conditioning ends:
+/// [`CuttingSession::run_until`]`(`[`Phase::Control`]`)`), for [`Preheated::run`] to continue
+/// in each mode: one preheat for the plate's runs instead of one per run.
+///
+/// ```no_run
+/// use oxycut_sim::experiment::{preheat, ExperimentParams, Mode};
+/// let plate = preheat(0.5, &ExperimentParams::default())?;
+/// let slow = plate.run(Mode::Slow, &mut |_| {})?;
+/// let controlled = plate.run(Mode::Controlled, &mut |_| {})?;
+/// println!("{}\n{}", slow.summary.csv_row(), controlled.summary.csv_row());
+/// # Ok::<(), oxycut_sim::SimError>(())
+/// ```
+///
+/// # Errors
+/// As [`run_cut`]. A session that stops before control (a preheat timeout, the simulated
+/// time's end) is no error: every run continued from it reports that stop.
+pub fn preheat(thickness_in: f64, params: &ExperimentParams) -> Result<Preheated, SimError> {
+    let (mut rig, mut session) = setup(thickness_in, params)?;
+    let mut torch = rig.torch();
+    let mut samples: Vec<Sample> = Vec::new();
+    let stopped = session.run_until(Phase::Control, &mut rig, &mut torch, &mut samples);
+    Ok(Preheated {
+        thickness_in,
+        params: *params,
+        rig,
+        session,
+        samples,
+        stopped,
+    })
+}
+
+impl Preheated {
+    /// The plate's thickness, in.
+    pub fn thickness_in(&self) -> f64 {
+        self.thickness_in
+    }
+
+    /// The telemetry so far (calibration and conditioning; the first samples of every run
+    /// continued from here).
+    pub fn samples(&self) -> &[Sample] {
+        &self.samples
+    }
+
+    /// Simulated time reached, s: the last conditioning frame's timestamp.
+    pub fn time(&self) -> f64 {
+        self.rig.time()
+    }
+
+    /// Why the session stopped before control, if it did (then every run reports it).
+    pub fn stop_reason(&self) -> Option<&StopReason> {
+        self.stopped.as_ref()
+    }
+
+    /// Continues a copy of the preheated plate in `mode`: the run [`run_cut_with_progress`]
+    /// makes with the same thickness and parameters, bit for bit. `on_progress` sees only the
+    /// ticks from here on (the preheat's were at 0).
+    ///
+    /// # Errors
+    /// As [`run_cut`].
+    pub fn run(&self, mode: Mode, on_progress: &mut dyn FnMut(f64)) -> Result<RunResult, SimError> {
+        self.continue_with(mode, mode.constant_speed().map(OpenLoop::step), on_progress)
+    }
+
+    /// As [`run`](Self::run), with the control phase open loop: the run [`run_cut_open_loop`]
+    /// makes.
+    ///
+    /// # Errors
+    /// As [`run_cut_open_loop`].
+    pub fn run_open_loop(&self, open_loop: OpenLoop) -> Result<RunResult, SimError> {
+        self.continue_with(Mode::Controlled, Some(open_loop), &mut |_| {})
+    }
+
+    fn continue_with(
+        &self,
+        mode: Mode,
+        open_loop: Option<OpenLoop>,
+        on_progress: &mut dyn FnMut(f64),
+    ) -> Result<RunResult, SimError> {
+        let params = &self.params;
+        let mut rig = self.rig.clone();
+        let mut samples = self.samples.clone();
+        let (session, reason) = match &self.stopped {
+            // The mode never came into play; its open loop is still checked, as run_cut does.
+            Some(reason) => {
+                if let Some(o) = open_loop {
+                    o.validate().map_err(|e| SimError::Session(e.to_string()))?;
+                }
+                (self.session.clone(), reason.clone())
+            }
+            None => {
+                let mut session = with_mode(self.session.clone(), mode, open_loop, params)?;
+                let mut torch = rig.torch();
+                let reason = session.run(
+                    &mut rig,
+                    &mut torch,
+                    &mut ProgressSink {
+                        samples: &mut samples,
+                        path_length: params.path_length,
+                        on_progress,
+                    },
+                );
+                (session, reason)
+            }
+        };
+        finish(
+            self.thickness_in,
+            mode,
+            params,
+            rig,
+            &session,
+            samples,
+            &reason,
+        )
+    }
+}
+
+/// Runs `modes` on one plate of `thickness_in` inches from one shared [`preheat`], one after
+/// the other: the results of [`run_cut`] for each mode, in `modes`' order, for the cost of one
+/// calibration and conditioning instead of one per mode.
+///
+/// ```no_run
+/// use oxycut_sim::experiment::{run_plate_modes, ExperimentParams, Mode};
+/// for run in run_plate_modes(0.375, &Mode::ALL, &ExperimentParams::default())? {
+///     println!("{}", run.summary.csv_row());
+/// }
+/// # Ok::<(), oxycut_sim::SimError>(())
+/// ```
+///
+/// # Errors
+/// As [`run_cut`].
+pub fn run_plate_modes(
+    thickness_in: f64,
+    modes: &[Mode],
+    params: &ExperimentParams,
+) -> Result<Vec<RunResult>, SimError> {
+    let plate = preheat(thickness_in, params)?;
+    modes
+        .iter()
+        .map(|&mode| plate.run(mode, &mut |_| {}))
+        .collect()
+}
+
+/// A fresh rig with the plate of `thickness_in` inches and the session of `params.session` on
+/// the path, before any frame.
+fn setup(
+    thickness_in: f64,
+    params: &ExperimentParams,
+) -> Result<(SimRig, CuttingSession), SimError> {
     let rig_params = SimRigParams {
         plate: PlateParams {
             thickness: crate::positive("thickness_in", thickness_in)? * 0.0254,
@@ -294,31 +480,48 @@ fn run_with(
         approach_frames: params.session.calibration.frames as u64,
         ..params.rig
     };
-    let mut rig = SimRig::new(rig_params)?;
-    let mut torch = rig.torch();
+    let rig = SimRig::new(rig_params)?;
     let path = CutPath::straight(Point3::origin(), Point3::new(params.path_length, 0.0, 0.0))
         .map_err(|e| SimError::Session(e.to_string()))?;
-    let mut session_params = params.session;
+    let session =
+        CuttingSession::new(params.session, path).map_err(|e| SimError::Session(e.to_string()))?;
+    Ok((rig, session))
+}
+
+/// `session` (not yet cutting) in `mode`: the settled law for [`Mode::Settled`], then
+/// `open_loop` replacing the controller's output.
+fn with_mode(
+    session: CuttingSession,
+    mode: Mode,
+    open_loop: Option<OpenLoop>,
+    params: &ExperimentParams,
+) -> Result<CuttingSession, SimError> {
+    let session_error = |e: oxycut::session::SessionError| SimError::Session(e.to_string());
+    let mut session = session;
     if mode == Mode::Settled {
-        session_params.control.law = ControlLaw::Settled;
-    }
-    let mut session =
-        CuttingSession::new(session_params, path).map_err(|e| SimError::Session(e.to_string()))?;
-    if let Some(o) = open_loop {
         session = session
-            .with_open_loop(o)
-            .map_err(|e| SimError::Session(e.to_string()))?;
+            .with_control(ControlParams {
+                law: ControlLaw::Settled,
+                ..params.session.control
+            })
+            .map_err(session_error)?;
     }
-    let mut samples: Vec<Sample> = Vec::new();
-    let reason = session.run(
-        &mut rig,
-        &mut torch,
-        &mut ProgressSink {
-            samples: &mut samples,
-            path_length: params.path_length,
-            on_progress,
-        },
-    );
+    if let Some(o) = open_loop {
+        session = session.with_open_loop(o).map_err(session_error)?;
+    }
+    Ok(session)
+}
+
+/// The run's result from its telemetry, after the plate has cooled ([`SimRig::finish`]).
+fn finish(
+    thickness_in: f64,
+    mode: Mode,
+    params: &ExperimentParams,
+    mut rig: SimRig,
+    session: &CuttingSession,
+    samples: Vec<Sample>,
+    reason: &StopReason,
+) -> Result<RunResult, SimError> {
     let control: Vec<&Sample> = samples
         .iter()
         .filter(|s| s.phase == Phase::Control)
@@ -355,7 +558,7 @@ fn run_with(
         (params.margin / h) as usize,
         ((params.margin + params.path_length) / h) as usize,
     );
-    let stop = match &reason {
+    let stop = match reason {
         StopReason::PathComplete => "path complete".to_string(),
         StopReason::Requested => "requested".to_string(),
         StopReason::Fault(f) => format!("aborted: {f}"),
