@@ -15,7 +15,9 @@
 //! Every run goes through the same `CuttingSession::run` that drives a real rig: calibration on
 //! the flame alone, automatic conditioning at the path's start, control with the supervisor
 //! active. The constant modes replace only the controller's output during control
-//! (`CuttingSession::with_constant_speed`). Writes `DIR/summary.csv` (header
+//! (`CuttingSession::with_constant_speed`), so the modes of a plate are one run until control
+//! begins: each plate is calibrated and preheated once (`oxycut_sim::experiment::preheat`) and
+//! each mode continues a copy of it, with exactly the results of its own run. Writes `DIR/summary.csv` (header
 //! `oxycut_sim::experiment::SUMMARY_HEADER`: `thickness_in,mode,success_ratio,mean_speed,
 //! cut_time,preheat_detected,ignition_reached,settle_time,speed_cv,a_saturated,kerf_width_cv,
 //! speed_cv_2s,a_saturated_2s,kerf_width_cv_2s`; SI units, times on the session clock) and
@@ -45,7 +47,7 @@ use std::time::Instant;
 use oxycut::session::Phase;
 use oxycut::telemetry::{CsvTelemetry, Sample, TelemetrySink};
 use oxycut_sim::experiment::{
-    run_cut_with_progress, ExperimentParams, Mode, RunResult, SUMMARY_HEADER, THICKNESSES_IN,
+    preheat, ExperimentParams, Mode, RunResult, SUMMARY_HEADER, THICKNESSES_IN,
 };
 use plotters::prelude::*;
 use rayon::prelude::*;
@@ -248,27 +250,50 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
         (_, false) => &Mode::ALL,
         (_, true) => &[Mode::Controlled],
     };
-    let jobs: Vec<(f64, Mode)> = thicknesses
-        .iter()
-        .flat_map(|&d| modes.iter().map(move |&m| (d, m)))
-        .collect();
+    // One preheat per plate, shared by its modes (they are the same run until control
+    // begins): each mode continues a copy of it, with the results of its own run.
     let runs = progress::Runs::new(progress);
-    let bars: Vec<_> = jobs
+    let plates: Vec<(f64, Vec<(Mode, indicatif::ProgressBar)>)> = thicknesses
         .iter()
-        .map(|&(d, mode)| runs.bar(format!("{} {d:5.3} in", mode.name())))
+        .map(|&d| {
+            let bars = modes
+                .iter()
+                .map(|&mode| (mode, runs.bar(format!("{} {d:5.3} in", mode.name()))))
+                .collect();
+            (d, bars)
+        })
         .collect();
-    let jobs_bars: Vec<_> = jobs.iter().zip(&bars).collect();
-    let results: Vec<Result<RunResult, String>> = longest_first(
-        &jobs_bars,
-        |&(&(d, mode), _)| expected_cost(d, mode, &params),
-        |&(&(d, mode), bar)| {
+    let results: Vec<Result<RunResult, String>> = longest_first_shared(
+        &plates,
+        |&d| preheat_cost(d),
+        |(mode, _)| cut_cost(*mode, &params),
+        |&d| {
             let t0 = Instant::now();
-            let r = run_cut_with_progress(d, mode, &params, &mut |f| progress::Runs::set(bar, f))
-                .map_err(|e| e.to_string());
+            let plate = preheat(d, &params).map_err(|e| e.to_string());
+            if let Ok(plate) = &plate {
+                runs.line(&format!(
+                    "preheat    {d:5.3} in: {:.1} s simulated, {:.1} s wall, shared by {} runs",
+                    plate.time(),
+                    t0.elapsed().as_secs_f64(),
+                    modes.len()
+                ));
+            }
+            plate
+        },
+        |&d, (mode, bar), plate| {
+            let mode = *mode;
+            let t0 = Instant::now();
+            let r = match plate {
+                Ok(plate) => plate
+                    .run(mode, &mut |f| progress::Runs::set(bar, f))
+                    .map_err(|e| e.to_string()),
+                Err(e) => Err(e.clone()),
+            };
             bar.finish_and_clear();
             if let Ok(r) = &r {
                 runs.line(&format!(
-                    "run {:<10} {:5.3} in: success {:.2}, {:.1} s simulated, {:.1} s wall",
+                    "run {:<10} {:5.3} in: success {:.2}, {:.1} s simulated, {:.1} s wall after \
+                     the preheat",
                     mode.name(),
                     d,
                     r.summary.success_ratio,
@@ -370,31 +395,130 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
     Ok(())
 }
 
-/// Runs `run` on every job in parallel on rayon's pool and returns the results in the jobs'
-/// order. The workers take the jobs from one queue in falling `cost` (longest processing time
-/// first, Graham 1969): the long runs start first and the short ones fill in at the end, so
-/// that no core waits alone for a long run started last. Each run is independent of the
-/// others, so the order changes no result.
-pub(crate) fn longest_first<J: Sync, R: Send>(
-    jobs: &[J],
-    cost: impl Fn(&J) -> f64,
-    run: impl Fn(&J) -> R + Sync,
+/// Runs every job of every group in parallel on rayon's pool, each after its group's shared
+/// first stage, and returns the results in the jobs' order (group after group).
+///
+/// `prepare` runs once per group (a plate's preheat), and `run` each job of the group from what
+/// it returned (a mode continued from the preheat). The workers take what is ready from one
+/// queue in falling cost (longest processing time first, Graham 1969): a group's preparation
+/// ranks by the longest chain it starts, `group_cost` plus its longest job's `cost`, and becomes
+/// its jobs, each ranked by its own `cost`, once done. The long chains start first and the
+/// short jobs fill in at the end, so that no core waits alone for a long run started last; a
+/// worker only waits when nothing is ready while a preparation runs. Every job depends only on
+/// its group's preparation, so the order changes no result.
+pub(crate) fn longest_first_shared<G: Sync, J: Sync, P: Send + Sync, R: Send>(
+    groups: &[(G, Vec<J>)],
+    group_cost: impl Fn(&G) -> f64 + Sync,
+    cost: impl Fn(&J) -> f64 + Sync,
+    prepare: impl Fn(&G) -> P + Sync,
+    run: impl Fn(&G, &J, &P) -> R + Sync,
 ) -> Vec<R> {
-    let mut order: Vec<usize> = (0..jobs.len()).collect();
-    order.sort_by(|&a, &b| {
-        let (ca, cb) = (jobs.get(a).map(&cost), jobs.get(b).map(&cost));
-        cb.unwrap_or(0.0).total_cmp(&ca.unwrap_or(0.0))
-    });
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let workers = rayon::current_num_threads().clamp(1, jobs.len().max(1));
+    use std::sync::{Arc, Condvar, Mutex, PoisonError};
+
+    enum Task<P> {
+        /// The preparation of group `g`.
+        Prepare(usize),
+        /// Job `j` of group `g`, from the group's preparation.
+        Run(usize, usize, Arc<P>),
+    }
+    struct Queue<P> {
+        /// Ready tasks and their rank.
+        ready: Vec<(f64, Task<P>)>,
+        /// Preparations taken and not yet done (their jobs are still to come).
+        preparing: usize,
+    }
+    /// Ends a preparation taken from the queue, also when it panicked (a waiting worker then
+    /// wakes up and finds nothing left instead of waiting for ever).
+    struct Prepared<'q, P> {
+        queue: &'q (Mutex<Queue<P>>, Condvar),
+        jobs: Vec<(f64, Task<P>)>,
+    }
+    impl<P> Drop for Prepared<'_, P> {
+        fn drop(&mut self) {
+            let (lock, wake) = self.queue;
+            let mut q = lock.lock().unwrap_or_else(PoisonError::into_inner);
+            q.ready.append(&mut self.jobs);
+            q.preparing = q.preparing.saturating_sub(1);
+            wake.notify_all();
+        }
+    }
+
+    let longest = |jobs: &[J]| jobs.iter().map(&cost).fold(0.0_f64, f64::max);
+    let ready = groups
+        .iter()
+        .enumerate()
+        .map(|(g, (group, jobs))| (group_cost(group) + longest(jobs), Task::Prepare(g)))
+        .collect();
+    let queue = (
+        Mutex::new(Queue {
+            ready,
+            preparing: 0,
+        }),
+        Condvar::new(),
+    );
+    // The index of job `j` of group `g` in the result.
+    let offsets: Vec<usize> = groups
+        .iter()
+        .scan(0, |n, (_, jobs)| {
+            let first = *n;
+            *n += jobs.len();
+            Some(first)
+        })
+        .collect();
+    let total = groups.iter().map(|(_, jobs)| jobs.len()).sum::<usize>();
+    let workers = rayon::current_num_threads().clamp(1, total.max(1));
+    let take = || {
+        let (lock, wake) = &queue;
+        let mut q = lock.lock().unwrap_or_else(PoisonError::into_inner);
+        loop {
+            let best = q
+                .ready
+                .iter()
+                .enumerate()
+                .max_by(|(a, (ca, _)), (b, (cb, _))| ca.total_cmp(cb).then(b.cmp(a)))
+                .map(|(k, _)| k);
+            if let Some(k) = best {
+                let (_, task) = q.ready.remove(k);
+                if let Task::Prepare(_) = task {
+                    q.preparing += 1;
+                }
+                return Some(task);
+            }
+            if q.preparing == 0 {
+                return None;
+            }
+            q = wake.wait(q).unwrap_or_else(PoisonError::into_inner);
+        }
+    };
     let mut done: Vec<(usize, R)> = (0..workers)
         .into_par_iter()
         .flat_map_iter(|_| {
             let mut mine = Vec::new();
-            while let Some(&k) = order.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
-            {
-                if let Some(job) = jobs.get(k) {
-                    mine.push((k, run(job)));
+            while let Some(task) = take() {
+                match task {
+                    Task::Prepare(g) => {
+                        let mut end = Prepared {
+                            queue: &queue,
+                            jobs: Vec::new(),
+                        };
+                        if let Some((group, jobs)) = groups.get(g) {
+                            let prepared = Arc::new(prepare(group));
+                            end.jobs = jobs
+                                .iter()
+                                .enumerate()
+                                .map(|(j, job)| (cost(job), Task::Run(g, j, Arc::clone(&prepared))))
+                                .collect();
+                        }
+                    }
+                    Task::Run(g, j, prepared) => {
+                        let (Some((group, jobs)), Some(&first)) = (groups.get(g), offsets.get(g))
+                        else {
+                            continue;
+                        };
+                        if let Some(job) = jobs.get(j) {
+                            mine.push((first + j, run(group, job, &prepared)));
+                        }
+                    }
                 }
             }
             mine
@@ -404,11 +528,17 @@ pub(crate) fn longest_first<J: Sync, R: Send>(
     done.into_iter().map(|(_, r)| r).collect()
 }
 
-/// A run's expected cost for [`longest_first`]: its simulated time, roughly — preheat (longer
-/// on thicker plates) plus the path at the mode's speed (1 cm/s for control).
-pub(crate) fn expected_cost(thickness_in: f64, mode: Mode, params: &ExperimentParams) -> f64 {
+/// A plate's preheat cost for [`longest_first_shared`]: its simulated time, roughly (longer on
+/// thicker plates).
+pub(crate) fn preheat_cost(thickness_in: f64) -> f64 {
+    10.0 * thickness_in
+}
+
+/// A run's cost after the preheat for [`longest_first_shared`]: the path at the mode's speed
+/// (1 cm/s for control), s.
+pub(crate) fn cut_cost(mode: Mode, params: &ExperimentParams) -> f64 {
     let speed = mode.constant_speed().unwrap_or(0.01);
-    10.0 * thickness_in + params.path_length / speed
+    params.path_length / speed
 }
 
 /// Contiguous runs of `(t, y)` where `f` has a value (a gap where it is `None`).
