@@ -17,8 +17,8 @@
 //! active. The constant modes replace only the controller's output during control
 //! (`CuttingSession::with_constant_speed`), so the modes of a plate are one run until control
 //! begins: each plate is calibrated and preheated once (`oxycut_sim::experiment::preheat`) and
-//! each mode continues a copy of it, with exactly the results of its own run. Writes `DIR/summary.csv` (header
-//! `oxycut_sim::experiment::SUMMARY_HEADER`: `thickness_in,mode,success_ratio,mean_speed,
+//! each mode continues a copy of it, with exactly the results of its own run. Writes
+//! `DIR/summary.csv` (header `oxycut_sim::experiment::SUMMARY_HEADER`: `thickness_in,mode,success_ratio,mean_speed,
 //! cut_time,preheat_detected,ignition_reached,settle_time,speed_cv,a_saturated,kerf_width_cv,
 //! speed_cv_2s,a_saturated_2s,kerf_width_cv_2s`; SI units, times on the session clock) and
 //! `DIR/<mode>_<thickness_in>.csv`, the telemetry of each run (the `replay` header).
@@ -272,10 +272,11 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
             let plate = preheat(d, &params).map_err(|e| e.to_string());
             if let Ok(plate) = &plate {
                 runs.line(&format!(
-                    "preheat    {d:5.3} in: {:.1} s simulated, {:.1} s wall, shared by {} runs",
+                    "preheat    {d:5.3} in: {:.1} s simulated, {:.1} s wall, for {} run{}",
                     plate.time(),
                     t0.elapsed().as_secs_f64(),
-                    modes.len()
+                    modes.len(),
+                    if modes.len() == 1 { "" } else { "s" }
                 ));
             }
             plate
@@ -447,6 +448,7 @@ pub(crate) fn longest_first_shared<G: Sync, J: Sync, P: Send + Sync, R: Send>(
     let ready = groups
         .iter()
         .enumerate()
+        .filter(|(_, (_, jobs))| !jobs.is_empty())
         .map(|(g, (group, jobs))| (group_cost(group) + longest(jobs), Task::Prepare(g)))
         .collect();
     let queue = (
@@ -923,4 +925,42 @@ fn plot_cuts(
     ))?;
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    #[test]
+    fn each_group_is_prepared_once_and_every_job_runs_from_it_in_order() {
+        // Three groups (one empty), jobs ranked against the order they are listed in.
+        let groups: Vec<(usize, Vec<usize>)> =
+            vec![(10, vec![1, 5, 2]), (20, Vec::new()), (30, vec![9, 0])];
+        let prepared = AtomicUsize::new(0);
+        let results = longest_first_shared(
+            &groups,
+            |&g| g as f64,
+            |&j| j as f64,
+            |&g| {
+                prepared.fetch_add(1, Ordering::SeqCst);
+                g * 100
+            },
+            |&g, &j, &p| (g, j, p),
+        );
+        assert_eq!(
+            results,
+            [
+                (10, 1, 1000),
+                (10, 5, 1000),
+                (10, 2, 1000),
+                (30, 9, 3000),
+                (30, 0, 3000)
+            ]
+        );
+        // The empty group's preparation is skipped.
+        assert_eq!(prepared.load(Ordering::SeqCst), 2);
+        let none: Vec<((), Vec<()>)> = Vec::new();
+        assert!(longest_first_shared(&none, |_| 0.0, |_| 0.0, |_| (), |_, _, _| ()).is_empty());
+    }
 }
