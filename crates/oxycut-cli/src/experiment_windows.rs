@@ -13,13 +13,16 @@
 //! ×1.1 (and unchanged) on seeds `--seeds`; writes `DIR/sensitivity.csv`
 //! ([`SENSITIVITY_HEADER`]) and prints, per constant and factor, on how many seeds each cell of
 //! the pattern holds.
+//!
+//! Both simulate each plate's preheat once and continue copies of it
+//! (`oxycut_sim::experiment::preheat`): the results are those of separate runs, to the bit.
 
 use std::error::Error;
 use std::time::Instant;
 
 use oxycut::session::OpenLoop;
 use oxycut_sim::experiment::{
-    run_cut, run_cut_open_loop, ExperimentParams, Mode, RunSummary, THICKNESSES_IN,
+    preheat, run_plate_modes, ExperimentParams, Mode, RunSummary, THICKNESSES_IN,
 };
 use plotters::prelude::*;
 use rayon::prelude::*;
@@ -67,29 +70,42 @@ pub fn sweep(
     std::fs::create_dir_all(args.out())?;
     let start = Instant::now();
     let speeds = sweep_speeds(args.speeds());
-    let jobs: Vec<(f64, Option<f64>)> = thicknesses
-        .iter()
-        .flat_map(|&d| speeds.iter().map(move |&v| (d, Some(v))).chain([(d, None)]))
-        .collect();
     let runs = progress::Runs::new(progress);
-    let results: Vec<Result<Point, String>> = jobs
+    // Every run of a plate starts from the same preheat: simulate it once per plate and
+    // continue a copy at each speed and under control (the same results as separate runs,
+    // `oxycut-sim/tests/preheat.rs`). The plates run side by side, each plate's runs as soon as
+    // its own preheat is done.
+    let per_plate: Vec<Result<Vec<Point>, String>> = thicknesses
         .par_iter()
-        .map(|&(d, v)| {
-            let r = match v {
-                Some(v) => run_cut_open_loop(d, OpenLoop::step(v), params),
-                None => run_cut(d, Mode::Controlled, params),
-            }
-            .map_err(|e| e.to_string())?;
-            runs.line(&format!(
-                "sweep {d:5.3} in at {}: success {:.2}",
-                v.map_or("control".to_string(), |v| format!("{:.3} cm/s", 100.0 * v)),
-                r.summary.success_ratio
-            ));
-            Ok(Point {
-                thickness_in: d,
-                speed: v.unwrap_or(-1.0),
-                summary: r.summary,
-            })
+        .map(|&d| {
+            let plate = preheat(d, params).map_err(|e| e.to_string())?;
+            let jobs: Vec<Option<f64>> = speeds.iter().copied().map(Some).chain([None]).collect();
+            jobs.par_iter()
+                .map(|&v| {
+                    let r = match v {
+                        Some(v) => plate.run_open_loop(OpenLoop::step(v)),
+                        None => plate.run(Mode::Controlled, &mut |_| {}),
+                    }
+                    .map_err(|e| e.to_string())?;
+                    runs.line(&format!(
+                        "sweep {d:5.3} in at {}: success {:.2}",
+                        v.map_or("control".to_string(), |v| format!("{:.3} cm/s", 100.0 * v)),
+                        r.summary.success_ratio
+                    ));
+                    Ok(Point {
+                        thickness_in: d,
+                        speed: v.unwrap_or(-1.0),
+                        summary: r.summary,
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let results: Vec<Result<Point, String>> = per_plate
+        .into_iter()
+        .flat_map(|r| match r {
+            Ok(points) => points.into_iter().map(Ok).collect::<Vec<_>>(),
+            Err(e) => vec![Err(e)],
         })
         .collect();
     let points: Vec<Point> = results.into_iter().collect::<Result<_, _>>()?;
@@ -314,9 +330,17 @@ pub fn sensitivity(
     let runs = progress::Runs::new(progress);
     let total = jobs.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<Result<(f64, f64), String>> = jobs
+    // One task per variant, seed and plate: its preheat once, then the three modes from it.
+    let plates: Vec<(usize, u64, usize)> = (0..variants.len())
+        .flat_map(|k| {
+            args.seeds()
+                .iter()
+                .flat_map(move |&seed| (0..3).map(move |d| (k, seed, d)))
+        })
+        .collect();
+    let per_plate: Vec<Result<Vec<(f64, f64)>, String>> = plates
         .par_iter()
-        .map(|&(k, seed, m, d)| {
+        .map(|&(k, seed, d)| {
             let mut p = *params;
             p.rig.seed = seed;
             if let Some((name, factor)) = variants.get(k) {
@@ -324,20 +348,34 @@ pub fn sensitivity(
                     set(&mut p, *factor);
                 }
             }
-            let (Some(&mode), Some(&thickness)) = (modes.get(m), THICKNESSES_IN.get(d)) else {
-                return Err("internal: job index".to_string());
-            };
-            let s = run_cut(thickness, mode, &p)
-                .map_err(|e| e.to_string())?
-                .summary;
-            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            let thickness = THICKNESSES_IN
+                .get(d)
+                .ok_or_else(|| "internal: job index".to_string())?;
+            let results = run_plate_modes(*thickness, &modes, &p).map_err(|e| e.to_string())?;
+            let n = done.fetch_add(modes.len(), std::sync::atomic::Ordering::Relaxed) + modes.len();
             if n.is_multiple_of(9) {
                 runs.line(&format!("sensitivity: {n}/{total} runs"));
             }
-            Ok((s.success_ratio, s.mean_speed))
+            Ok(results
+                .iter()
+                .map(|r| (r.summary.success_ratio, r.summary.mean_speed))
+                .collect())
         })
         .collect();
-    let results: Vec<(f64, f64)> = results.into_iter().collect::<Result<_, _>>()?;
+    let per_plate: Vec<Vec<(f64, f64)>> = per_plate.into_iter().collect::<Result<_, _>>()?;
+    // Back into the jobs' order (variant, seed, mode, plate).
+    let results: Vec<(f64, f64)> = jobs
+        .iter()
+        .map(|&(k, seed, m, d)| {
+            plates
+                .iter()
+                .position(|&q| q == (k, seed, d))
+                .and_then(|i| per_plate.get(i))
+                .and_then(|r| r.get(m))
+                .copied()
+                .ok_or_else(|| "internal: a run without its result".to_string())
+        })
+        .collect::<Result<_, _>>()?;
     let mut csv = String::from(SENSITIVITY_HEADER);
     csv.push('\n');
     // Per variant: how many seeds keep each cell.
