@@ -8,9 +8,9 @@
 //!
 //! `v`: speeds in m/s, `c` for vision control (the paper's law). Grid: `cell` (mm), `layers`,
 //! `layer_mm`, `surface` (`centre`/`half`); kerf constants by their field names; `flame_power`,
-//! `blue_cutoff`, `seed`, `quick`; `profile=1` prints each cut along the path (`#` through,
+//! `blue_cutoff`, `seed`, `quick`; the preheat monitor's `hold` (s) and `readiness`; `profile=1` prints each cut along the path (`#` through,
 //! `s` sealed, `.` neither).
-use oxycut::session::OpenLoop;
+use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -59,6 +59,15 @@ fn main() {
             "oxygen_use" => k2.oxygen_use = x,
             "physical_runoff" => k2.physical_runoff = x > 0.0,
             "slag_temperature" => k2.slag_temperature = x,
+            "hold" | "readiness" => {
+                if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
+                    if k == "hold" {
+                        pre.hold = x;
+                    } else {
+                        pre.readiness = x;
+                    }
+                }
+            }
             _ => panic!("unknown key {k}"),
         }
     }
