@@ -8,7 +8,7 @@
 //!
 //! `v`: speeds in m/s, `c` for vision control (the paper's law). Grid: `cell` (mm), `layers`,
 //! `layer_mm`, `surface` (`centre`/`half`); kerf constants by their field names; `flame_power`,
-//! `blue_cutoff`, `seed`, `quick`; the preheat monitor's `hold` (s) and `readiness`;
+//! `blue_cutoff`, `seed`, `burn_spread`, `quick`; the preheat monitor's `hold` (s) and `readiness`;
 //! `profile=1` prints each cut along the path (`#` through, `s` sealed, `.` neither).
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
@@ -44,6 +44,7 @@ fn main() {
                 }
             }
             "seed" => p.rig.seed = x as u64,
+            "burn_spread" => p.rig.burn_spread = x,
             "flame_power" => p.rig.flame_power = x,
             "blue_cutoff" => p.rig.camera.blue_cutoff_temperature = x,
             "heat_share" => k2.heat_share = x,

@@ -801,6 +801,12 @@ fn hash(a: u64, b: u64, c: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// An approximately standard normal number (bounded at ±2√3) for the words `a, b, c`: the
+/// sensor's draw, for other streams of the simulator.
+pub(crate) fn standard_normal(a: u64, b: u64, c: u64) -> f64 {
+    normal(hash(a, b, c))
+}
+
 /// A uniform number in [0, 1) from a hash.
 fn unit(h: u64) -> f64 {
     (h >> 11) as f64 / (1u64 << 53) as f64

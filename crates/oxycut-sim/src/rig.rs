@@ -65,8 +65,20 @@ pub struct SimRigParams {
     pub max_time: f64,
     /// Longest cool-down after the run while melt is still liquid, s (default 30).
     pub cool_down: f64,
-    /// Seed of the sensor noise and sparks.
+    /// Seed of the sensor noise and sparks, and of the run's burn rate when `burn_spread` is
+    /// positive.
     pub seed: u64,
+    /// Run-to-run spread of the burn rate (`KerfParams::burn_speed`), a relative standard
+    /// deviation in [0, 0.1] (default 0: every run burns at the nominal rate, and a seed draws
+    /// only the camera's noise). When positive, each rig draws its burn rate once from `seed`:
+    /// the nominal rate × (1 + `burn_spread` · z), z ≈ N(0, 1) bounded at ±2√3 — the run-to-run
+    /// variation of a real cut (the oxygen's purity, standoff, the plate's surface). Its scale:
+    /// 1 % less oxygen purity cuts ≈15 % slower (AWS Welding Handbook's figure, as quoted by
+    /// gas suppliers), and cylinder oxygen is sold at ≥ 99.5 %, so ±0.1 % purity is ±1.5 %.
+    /// Near the edge where a fast cut can just sustain itself, where it is lost depends on
+    /// the burn rate to within a fraction of a percent (SIM_STATUS.md, session 8), so that
+    /// edge is a distribution over runs, and seeds sample it only with a spread.
+    pub burn_spread: f64,
 }
 
 impl Default for SimRigParams {
@@ -84,8 +96,22 @@ impl Default for SimRigParams {
             max_time: 300.0,
             cool_down: 30.0,
             seed: 1,
+            burn_spread: 0.0,
         }
     }
+}
+
+/// Largest [`SimRigParams::burn_spread`]: 10 %, already ±35 % at the draw's bounds.
+const MAX_BURN_SPREAD: f64 = 0.1;
+
+/// The factor on the nominal burn rate of the run seeded by `seed` (exactly 1 without a spread).
+fn burn_factor(seed: u64, spread: f64) -> f64 {
+    if spread == 0.0 {
+        return 1.0;
+    }
+    // A stream of its own (the camera's draws are hashes of the seed with the frame, pixel and
+    // channel): drawing the burn rate leaves every camera draw as it was.
+    1.0 + spread * crate::camera::standard_normal(seed ^ 0xB0B5_EED5_0F1E_CAFE, 0, 0)
 }
 
 /// What the torch was last told.
@@ -225,6 +251,13 @@ impl SimRig {
         positive("max_time", params.max_time)?;
         crate::non_negative("cool_down", params.cool_down)?;
         crate::non_negative("path_start", params.path_start)?;
+        if !(0.0..=MAX_BURN_SPREAD).contains(&params.burn_spread) {
+            return Err(SimError::InvalidParameter {
+                field: "burn_spread",
+                value: params.burn_spread,
+                reason: "must be in [0, 0.1]",
+            });
+        }
         if params.path_start + params.path_length > params.plate.length {
             return Err(SimError::InvalidParameter {
                 field: "path_length",
@@ -233,7 +266,11 @@ impl SimRig {
             });
         }
         let plate = Plate::new(params.plate)?;
-        let kerf = Kerf::new(params.kerf, &plate)?;
+        let kerf_params = KerfParams {
+            burn_speed: params.kerf.burn_speed * burn_factor(params.seed, params.burn_spread),
+            ..params.kerf
+        };
+        let kerf = Kerf::new(kerf_params, &plate)?;
         let renderer = Renderer::new(params.camera, params.seed)?;
         Ok(Self {
             params,
@@ -616,6 +653,53 @@ mod tests {
             "{reason:?}"
         );
         assert_eq!(samples.last().map(|s| s.velocity), Some(0.0));
+        Ok(())
+    }
+
+    /// The seed draws a run's burn rate only with a spread, from a stream of its own: without
+    /// one the kerf burns at the nominal rate on every seed; with one the rate is fixed by the
+    /// seed, differs between seeds, stays within the draw's bounds, and the camera's frames are
+    /// the same as without it.
+    #[test]
+    fn a_burn_spread_draws_each_runs_burn_rate_from_its_seed() -> Result<(), SimError> {
+        let nominal = KerfParams::default().burn_speed;
+        let rig = |seed: u64, burn_spread: f64| {
+            let mut r = small(30.0)?;
+            r = SimRig::new(SimRigParams {
+                seed,
+                burn_spread,
+                ..*r.params()
+            })?;
+            Ok::<_, SimError>(r)
+        };
+        for seed in 1..=5 {
+            assert_eq!(rig(seed, 0.0)?.kerf().params().burn_speed, nominal);
+        }
+        let rates: Vec<f64> = (1..=20)
+            .map(|seed| rig(seed, 0.015).map(|r| r.kerf().params().burn_speed))
+            .collect::<Result<_, _>>()?;
+        assert_eq!(rig(3, 0.015)?.kerf().params().burn_speed, rates[2]);
+        let bound = 0.015 * 2.0 * 3f64.sqrt();
+        assert!(
+            rates.iter().all(|r| (r / nominal - 1.0).abs() <= bound),
+            "{rates:?}"
+        );
+        let distinct = rates
+            .iter()
+            .filter(|r| rates.iter().filter(|q| q == r).count() == 1)
+            .count();
+        assert_eq!(distinct, rates.len(), "{rates:?}");
+        let mean = rates.iter().sum::<f64>() / 20.0 / nominal - 1.0;
+        assert!(mean.abs() < 0.015, "mean deviation {mean}");
+        let (mut a, mut b) = (rig(7, 0.0)?, rig(7, 0.05)?);
+        for _ in 0..3 {
+            let fa = a.next_frame()?.map(|f| f.image.to_rgb_image());
+            let fb = b.next_frame()?.map(|f| f.image.to_rgb_image());
+            assert!(fa.is_some() && fa == fb);
+        }
+        for bad in [-0.01, 0.11, f64::NAN] {
+            assert!(rig(1, bad).is_err(), "{bad}");
+        }
         Ok(())
     }
 }
