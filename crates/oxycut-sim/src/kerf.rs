@@ -55,8 +55,11 @@ pub struct KerfParams {
     pub melt: f64,
     /// Below this the melt and slag in the kerf freeze, °C (default 1377: FeO melting point).
     pub freeze: f64,
-    /// `u_ox`, oxygen-limited speed of the burning front, m/s (default 0.25: the notes' supply
-    /// limit, 2.5 m³/h O2 at η = 0.7 over the jet's cross-section, f_ox = 0.7). Finite, > 0.
+    /// `u_ox`, oxygen-limited speed of the burning front, m/s (default 0.31, *calibrated*: the
+    /// notes' supply limit over the jet's cross-section at η = 0.7, f_ox = 0.7 is 0.25 at
+    /// 2.5 m³/h O2, so 0.31 is ≈3.1 m³/h; fitted with `heat_share` and `creep_back` in
+    /// session 8 so that the fast cuts of the thicker plates are lost part-way, as in the
+    /// paper — SIM_STATUS.md). Finite, > 0.
     pub burn_speed: f64,
     /// `r_j`, jet radius, m (default 0.75 mm: the notes' 1.5 mm kerf). Finite, > 0.
     pub jet_radius: f64,
@@ -68,12 +71,15 @@ pub struct KerfParams {
     pub heat_of_oxidation: f64,
     /// `f_ox`, fraction of the removed iron that burns (default 0.7, notes' energy check).
     pub oxidised_fraction: f64,
-    /// `β`, share of the reaction heat that stays in the steel (default 0.77, *calibrated*: the
-    /// notes' energy check has oxidation supplying most of the cutting heat; fitted so that the
-    /// front sustains itself at chart speeds on every plate and at 3.2 cm/s on the 0.25 in plate,
-    /// but not at 3.2 cm/s on the thicker two — the notes' oxygen-supply limits, 4.3 / 2.9 /
-    /// 2.1 cm/s. The window is narrow: 0.75 loses the thin plate's fast cut part-way, 0.80 keeps
-    /// the 0.375 in fast cut to the end).
+    /// `β`, share of the reaction heat that stays in the steel (default 0.797, *calibrated*:
+    /// the notes' energy check has oxidation supplying most of the cutting heat; fitted so that
+    /// the front sustains itself at chart speeds on every plate and at 3.2 cm/s on the 0.25 in
+    /// plate, and at 3.2 cm/s on the thicker two only part of the way — the paper's 0.8 / 0.6.
+    /// There the front can only just sustain itself, and where it goes out moves with a
+    /// fraction of a percent of this share or of `burn_speed`: the paper's ratios hold as a
+    /// distribution over runs (`SimRigParams::burn_spread`), not for every nearby constant.
+    /// 0.77 (sessions 2–7) lost the fast cuts at 0.41 / 0.26; 0.80 keeps the 0.375 in one to
+    /// the end on most runs).
     pub heat_share: f64,
     /// Weight of the cell below the burning one in sharing the reaction heat, against 1 for each
     /// neighbour beside it (default 3, *calibrated*: the jet drives the melt film, and its heat,
@@ -94,8 +100,10 @@ pub struct KerfParams {
     /// 0.5 in cut at 0.89).
     pub chill_length: f64,
     /// How far behind its origin the melt creeps along the kerf before it runs down, m
-    /// (default 3 mm, *calibrated* at the notes' value: their re-seal estimate takes the wall
-    /// 3 mm behind the torch; 2 mm barely re-seals the slow 0.5 in cut, 4 mm seals nearly all).
+    /// (default 4 mm, *calibrated*: the notes' re-seal estimate takes the wall 3 mm behind the
+    /// torch, and 3 mm re-sealed the slow 0.5 in cut as the paper's 0.4 with `heat_share` 0.77;
+    /// the hotter front of 0.797 keeps the walls molten longer, and 3–3.5 mm leave that cut at
+    /// 0.8–0.9, 4 mm at 0.42 — SIM_STATUS.md, session 8).
     pub creep_back: f64,
     /// Thickness of the frozen skin that bridges the kerf, m (default 1 mm, two cells,
     /// *calibrated*: with one cell, isolated stations seal every other one and so does the
@@ -136,17 +144,17 @@ impl Default for KerfParams {
             ignition: 900.0,
             melt: 1500.0,
             freeze: 1377.0,
-            burn_speed: 0.25,
+            burn_speed: 0.31,
             jet_radius: 0.75e-3,
             drag_length: 1.0e-3,
             heat_of_oxidation: 4.87e6,
             oxidised_fraction: 0.7,
-            heat_share: 0.77,
+            heat_share: 0.797,
             downward_weight: 3.0,
             clear_level: 0.2,
             swept_half_width: 1.5e-3,
             chill_length: 12e-3,
-            creep_back: 3e-3,
+            creep_back: 4e-3,
             bridge_skin: 1.0e-3,
             oxygen_flow: 0.0,
             oxygen_use: 0.7,
@@ -1062,8 +1070,10 @@ mod tests {
     fn runoff_seals_over_cold_walls_and_drains_over_hot_ones() -> Result<(), SimError> {
         let (kerf, plate) = runoff_over(600.0)?;
         assert!(kerf.runoff_cells() > 0);
-        // Melt creeps back `creep_back` (3 mm) before it runs down: it lands on x < 7 mm.
-        let out = kerf.outcome(&plate, 0.0, 0.0065);
+        // Melt creeps back `creep_back` before it runs down: on the 10 mm plate it lands on
+        // x < 10 mm − creep_back.
+        let reach = 0.01 - KerfParams::default().creep_back;
+        let out = kerf.outcome(&plate, 0.0, reach - 0.5e-3);
         assert_eq!(out.success_ratio(), 0.0, "{out:?}");
         assert!(out.sealed_ratio() > 0.9);
         let (kerf, plate) = runoff_over(1450.0)?;

@@ -69,8 +69,9 @@ pub struct SimRigParams {
     /// positive.
     pub seed: u64,
     /// Run-to-run spread of the burn rate (`KerfParams::burn_speed`), a relative standard
-    /// deviation in [0, 0.1] (default 0: every run burns at the nominal rate, and a seed draws
-    /// only the camera's noise). When positive, each rig draws its burn rate once from `seed`:
+    /// deviation in [0, 0.1] (default 0.015, *calibrated* in its scale below; 0: every run
+    /// burns at the nominal rate, and a seed draws only the camera's noise). When positive,
+    /// each rig draws its burn rate once from `seed`:
     /// the nominal rate × (1 + `burn_spread` · z), z ≈ N(0, 1) bounded at ±2√3 — the run-to-run
     /// variation of a real cut (the oxygen's purity, standoff, the plate's surface). Its scale:
     /// 1 % less oxygen purity cuts ≈15 % slower (AWS Welding Handbook's figure, as quoted by
@@ -96,7 +97,7 @@ impl Default for SimRigParams {
             max_time: 300.0,
             cool_down: 30.0,
             seed: 1,
-            burn_spread: 0.0,
+            burn_spread: 0.015,
         }
     }
 }

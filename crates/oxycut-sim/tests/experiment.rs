@@ -55,27 +55,69 @@ fn summaries(mode: Mode) -> Vec<RunSummary> {
         .collect()
 }
 
-/// The paper's findings (§7) for vision control and the fast cuts, from the physics, on the
-/// quick variant (0.04 m path): controlled cuts succeed on every plate at a
-/// speed that falls with thickness, readiness within 2 s of the true ignition; at 3.2 cm/s the
-/// cut is lost before the end on the two thicker plates and the ratio does not rise with
-/// thickness.
+/// Vision control's part of the paper's findings (§7), from the physics, on the quick variant
+/// (0.04 m path): controlled cuts succeed on every plate at a speed that falls with thickness,
+/// readiness within 2 s of the true ignition. (The fast cuts: the test below, on the paper's
+/// path: they are lost at a distance, which a shorter path would hide.)
 #[test]
-fn controlled_and_fast_cuts_show_the_papers_pattern() {
+fn controlled_cuts_succeed_at_a_speed_falling_with_thickness() {
     let controlled = summaries(Mode::Controlled);
     assert_controlled_pattern(&controlled, "seed 1");
     for c in &controlled {
         let lag = c.preheat_detected.unwrap_or(f64::NAN) - c.ignition_reached.unwrap_or(f64::NAN);
         assert!(lag.abs() <= 2.0, "{c:?}");
     }
-    let fast = summaries(Mode::Fast);
-    let ratios: Vec<f64> = fast.iter().map(|s| s.success_ratio).collect();
-    assert!(
-        ratios[1] < 0.98 && ratios[2] < 0.98 && ratios.windows(2).all(|w| w[1] <= w[0]),
-        "{fast:?}"
-    );
-    // Lost part-way, not refused from the start: the preheated start still cuts.
-    assert!(ratios[1] > 0.1, "{fast:?}");
+}
+
+/// The paper's ratio, within ±0.15 (issue 14, item 4).
+fn near_paper(ratio: f64, paper: f64) -> bool {
+    (ratio - paper).abs() <= 0.15
+}
+
+/// Runs `jobs` (seed, plate, mode) under `params` with each seed, shared out over two threads
+/// (the machine's two cores); the summaries in the jobs' order.
+fn run_jobs(jobs: &[(u64, f64, Mode)], params: &ExperimentParams) -> Vec<RunSummary> {
+    let run = |&(seed, d, mode): &(u64, f64, Mode)| {
+        let mut p = *params;
+        p.rig.seed = seed;
+        run_cut(d, mode, &p)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .summary
+    };
+    let (left, right) = jobs.split_at(jobs.len() / 2);
+    std::thread::scope(|s| {
+        let other = s.spawn(|| right.iter().map(run).collect::<Vec<_>>());
+        let mut done: Vec<_> = left.iter().map(run).collect();
+        done.extend(other.join().unwrap_or_else(|_| panic!("a cut panicked")));
+        done
+    })
+}
+
+/// The fast cuts (3.2 cm/s) on the paper's path (0.06 m), seeds 1–5 (issue 14, item 4): the
+/// thin plate cuts through; the two thicker ones are lost part-way, near the paper's 0.8 and
+/// 0.6 (±0.15), on every seed. A seed draws the run's burn rate (`SimRigParams::burn_spread`):
+/// at this edge where a front goes out moves with a fraction of a percent of it
+/// (SIM_STATUS.md, session 8), so the five seeds are five runs of a real rig, not five camera
+/// noises over one deterministic cut.
+#[test]
+fn the_fast_cuts_are_lost_part_way_as_in_the_paper_on_seeds_1_to_5() {
+    let jobs: Vec<(u64, f64, Mode)> = (1..=5)
+        .flat_map(|seed| THICKNESSES_IN.iter().map(move |&d| (seed, d, Mode::Fast)))
+        .collect();
+    let done = run_jobs(&jobs, &ExperimentParams::default());
+    for (seed, fast) in (1..=5).zip(done.chunks(3)) {
+        let r: Vec<f64> = fast.iter().map(|s| s.success_ratio).collect();
+        assert!(
+            r.first().is_some_and(|&f| f >= 0.98),
+            "seed {seed}: {fast:?}"
+        );
+        assert!(
+            r.get(1).is_some_and(|&f| near_paper(f, 0.8) && f < 0.98)
+                && r.get(2).is_some_and(|&f| near_paper(f, 0.6)),
+            "seed {seed}: fast {r:?} (paper — / 0.8 / 0.6)"
+        );
+        assert!(r.windows(2).all(|w| w[1] <= w[0]), "seed {seed}: {r:?}");
+    }
 }
 
 /// The slow cuts (0.2 cm/s), quick variant: the thin plate cuts through with a wide kerf, the
@@ -97,10 +139,10 @@ fn slow_cuts_reseal_the_thick_plate_and_widen_the_thin_kerf() {
     assert!(ratios.windows(2).all(|w| w[1] <= w[0]), "{slow:?}");
 }
 
-/// Seeds 2–5 (issue 14), quick variant, the fast check of the test below. A seed draws only the
-/// camera's noise, so it reaches the cut through the vision: every seed's controlled cuts must
-/// succeed at a speed that falls with thickness, and the fixed-speed cuts of seed 2 (whose
-/// readiness the camera decides) must keep seed 1's success ratios.
+/// Seeds 2–5 (issue 14), quick variant, the fast check of the test below: every seed's
+/// controlled cuts must succeed at a speed that falls with thickness. And with the burn rate
+/// fixed (no `burn_spread`, so that a seed draws only the camera's noise), the fixed-speed cuts
+/// of seed 2, whose readiness the camera decides, must keep seed 1's success ratios.
 #[test]
 fn controlled_cuts_hold_and_fixed_speed_cuts_keep_their_ratios_on_other_seeds() {
     // The cuts, shared out over two threads (the machine's two cores).
@@ -119,6 +161,9 @@ fn controlled_cuts_hold_and_fixed_speed_cuts_keep_their_ratios_on_other_seeds() 
     let run = |&(seed, d, mode): &(u64, f64, Mode)| {
         let mut params = ExperimentParams::quick();
         params.rig.seed = seed;
+        if mode != Mode::Controlled {
+            params.rig.burn_spread = 0.0;
+        }
         let summary = run_cut(d, mode, &params)
             .unwrap_or_else(|e| panic!("{e}"))
             .summary;
@@ -155,34 +200,41 @@ fn controlled_cuts_hold_and_fixed_speed_cuts_keep_their_ratios_on_other_seeds() 
     }
 }
 
-/// The pattern on seeds 1–5 (issue 14), quick variant: nine runs per seed. Heavy (≈45 quick
-/// runs): `cargo test --release -p oxycut-sim --test experiment -- --ignored`; the seed-1 tests
-/// above are its fast variant.
+/// The paper's table (§7) on seeds 1–5, the experiment's path (issue 14, item 4): slow 1.0 /
+/// 0.9 / 0.4 and fast (through) / 0.8 / 0.6, each failing ratio within ±0.15, and the controlled
+/// cuts ≥ 0.98 at a speed falling with thickness. Heavy (45 cuts, 15 of them 30 s slow cuts):
+/// `cargo test --release -p oxycut-sim --test experiment -- --ignored`; its fast variant is the
+/// fast-cut test above with the slow and controlled tests of the quick variant.
 #[test]
-#[ignore = "heavy: 45 simulated cuts"]
-fn the_pattern_holds_on_seeds_1_to_5() {
-    for seed in 1..=5 {
-        let mut params = ExperimentParams::quick();
-        params.rig.seed = seed;
-        let run = |d: f64, mode: Mode| {
-            run_cut(d, mode, &params)
-                .unwrap_or_else(|e| panic!("{e}"))
-                .summary
-        };
-        let of = |mode: Mode| -> Vec<RunSummary> {
-            THICKNESSES_IN.iter().map(|&d| run(d, mode)).collect()
-        };
-        let (slow, fast, controlled) = (of(Mode::Slow), of(Mode::Fast), of(Mode::Controlled));
+#[ignore = "heavy: 45 simulated cuts on the full path"]
+fn the_papers_table_holds_on_seeds_1_to_5() {
+    let jobs: Vec<(u64, f64, Mode)> = (1..=5)
+        .flat_map(|seed| {
+            [Mode::Slow, Mode::Fast, Mode::Controlled]
+                .into_iter()
+                .flat_map(move |mode| THICKNESSES_IN.iter().map(move |&d| (seed, d, mode)))
+        })
+        .collect();
+    let done = run_jobs(&jobs, &ExperimentParams::default());
+    for (seed, runs) in (1..=5).zip(done.chunks(9)) {
         let ratios = |v: &[RunSummary]| v.iter().map(|s| s.success_ratio).collect::<Vec<_>>();
-        let (s, f) = (ratios(&slow), ratios(&fast));
-        assert_controlled_pattern(&controlled, &format!("seed {seed}"));
+        let (slow, fast, controlled) = (
+            runs.get(0..3).unwrap_or_default(),
+            runs.get(3..6).unwrap_or_default(),
+            runs.get(6..9).unwrap_or_default(),
+        );
+        let (s, f) = (ratios(slow), ratios(fast));
+        assert_controlled_pattern(controlled, &format!("seed {seed}"));
+        let paper = |r: &[f64], want: [f64; 3]| r.iter().zip(want).all(|(&a, b)| near_paper(a, b));
         assert!(
-            f[1] < 0.98 && f[2] < 0.98 && f.windows(2).all(|w| w[1] <= w[0]),
-            "seed {seed}: fast {f:?}"
+            paper(&s, [1.0, 0.9, 0.4]) && s.first().is_some_and(|&x| x >= 0.98),
+            "seed {seed}: slow {s:?}"
         );
         assert!(
-            s[0] >= 0.98 && s[2] < 0.9 && s.windows(2).all(|w| w[1] <= w[0]),
-            "seed {seed}: slow {s:?}"
+            paper(&f, [1.0, 0.8, 0.6])
+                && f.first().is_some_and(|&x| x >= 0.98)
+                && f.get(1).is_some_and(|&x| x < 0.98),
+            "seed {seed}: fast {f:?}"
         );
     }
 }
@@ -265,6 +317,13 @@ fn the_oxygen_supply_loses_the_fast_cut_on_the_thick_plate_only() {
 fn the_burn_converges_with_the_grid() {
     let mut coarse = ExperimentParams::quick();
     coarse.path_length = 0.02;
+    // Session 6's configuration, with the kerf constants calibrated then (the test's numbers):
+    // with session 8's (`heat_share` 0.797, `burn_speed` 0.31, `creep_back` 4 mm) the grids
+    // burn 6.25 / 6.49 g, within 4 % (SIM_STATUS.md, session 8).
+    coarse.rig.kerf.heat_share = 0.77;
+    coarse.rig.kerf.burn_speed = 0.25;
+    coarse.rig.kerf.creep_back = 3e-3;
+    coarse.rig.burn_spread = 0.0;
     coarse.rig.plate.layers = 0;
     coarse.rig.plate.surface = oxycut_sim::thermal::SurfaceModel::HalfCell;
     coarse.rig.kerf.physical_runoff = true;
