@@ -145,58 +145,36 @@ fn slow_cuts_reseal_the_thick_plate_and_widen_the_thin_kerf() {
 /// of seed 2, whose readiness the camera decides, must keep seed 1's success ratios.
 #[test]
 fn controlled_cuts_hold_and_fixed_speed_cuts_keep_their_ratios_on_other_seeds() {
-    // The cuts, shared out over two threads (the machine's two cores).
-    let mut jobs: Vec<(u64, f64, Mode)> = (2..=5)
+    let controlled_jobs: Vec<(u64, f64, Mode)> = (2..=5)
         .flat_map(|seed| {
             THICKNESSES_IN
                 .iter()
                 .map(move |&d| (seed, d, Mode::Controlled))
         })
         .collect();
-    for seed in [1, 2] {
-        for mode in [Mode::Slow, Mode::Fast] {
-            jobs.extend(THICKNESSES_IN.iter().map(|&d| (seed, d, mode)));
-        }
+    let controlled = run_jobs(&controlled_jobs, &ExperimentParams::quick());
+    for (seed, runs) in (2..=5).zip(controlled.chunks(3)) {
+        assert_controlled_pattern(runs, &format!("seed {seed}"));
     }
-    let run = |&(seed, d, mode): &(u64, f64, Mode)| {
-        let mut params = ExperimentParams::quick();
-        params.rig.seed = seed;
-        if mode != Mode::Controlled {
-            params.rig.burn_spread = 0.0;
-        }
-        let summary = run_cut(d, mode, &params)
-            .unwrap_or_else(|e| panic!("{e}"))
-            .summary;
-        ((seed, d.to_bits(), mode), summary)
-    };
-    let (left, right) = jobs.split_at(jobs.len() / 2);
-    let done: Vec<_> = std::thread::scope(|s| {
-        let other = s.spawn(|| right.iter().map(run).collect::<Vec<_>>());
-        let mut done: Vec<_> = left.iter().map(run).collect();
-        done.extend(other.join().unwrap_or_else(|_| panic!("a cut panicked")));
-        done
-    });
-    let get = |seed: u64, d: f64, mode: Mode| {
-        done.iter()
-            .find(|(k, _)| *k == (seed, d.to_bits(), mode))
-            .map(|(_, s)| s.clone())
-            .unwrap_or_else(|| panic!("no run {seed} {d} {mode:?}"))
-    };
-    for seed in 2..=5 {
-        let controlled: Vec<RunSummary> = THICKNESSES_IN
-            .iter()
-            .map(|&d| get(seed, d, Mode::Controlled))
-            .collect();
-        assert_controlled_pattern(&controlled, &format!("seed {seed}"));
-    }
-    for mode in [Mode::Slow, Mode::Fast] {
-        for &d in &THICKNESSES_IN {
-            let (a, b) = (get(1, d, mode), get(2, d, mode));
-            assert!(
-                (a.success_ratio - b.success_ratio).abs() <= 0.05,
-                "{d} in {mode:?}: seed 1 {a:?}, seed 2 {b:?}"
-            );
-        }
+    let fixed_jobs: Vec<(u64, f64, Mode)> = [1, 2]
+        .into_iter()
+        .flat_map(|seed| {
+            [Mode::Slow, Mode::Fast]
+                .into_iter()
+                .flat_map(move |mode| THICKNESSES_IN.iter().map(move |&d| (seed, d, mode)))
+        })
+        .collect();
+    let mut fixed_rate = ExperimentParams::quick();
+    fixed_rate.rig.burn_spread = 0.0;
+    let fixed = run_jobs(&fixed_jobs, &fixed_rate);
+    let (seed1, seed2) = fixed.split_at(fixed.len() / 2);
+    for (a, b) in seed1.iter().zip(seed2) {
+        assert!(
+            (a.success_ratio - b.success_ratio).abs() <= 0.05,
+            "{} in {:?}: seed 1 {a:?}, seed 2 {b:?}",
+            a.thickness_in,
+            a.mode
+        );
     }
 }
 
