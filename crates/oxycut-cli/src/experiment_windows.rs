@@ -252,10 +252,11 @@ fn plot_windows(
 type Knob = (&'static str, fn(&mut ExperimentParams, f64));
 
 /// The calibrated constants of the model (SIM_STATUS.md, "Calibrated constants").
-pub const KNOBS: [Knob; 11] = [
+pub const KNOBS: [Knob; 12] = [
     ("heat_share", |p, f| {
         p.rig.kerf.heat_share = (p.rig.kerf.heat_share * f).min(1.0)
     }),
+    ("burn_speed", |p, f| p.rig.kerf.burn_speed *= f),
     ("downward_weight", |p, f| p.rig.kerf.downward_weight *= f),
     ("drag_length", |p, f| p.rig.kerf.drag_length *= f),
     ("clear_level", |p, f| p.rig.kerf.clear_level *= f),
