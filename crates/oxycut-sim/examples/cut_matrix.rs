@@ -8,8 +8,9 @@
 //!
 //! `v`: speeds in m/s, `c` for vision control (the paper's law). Grid: `cell` (mm), `layers`,
 //! `layer_mm`, `surface` (`centre`/`half`); kerf constants by their field names; `flame_power`,
-//! `blue_cutoff`, `seed`, `burn_spread`, `quick`; the preheat monitor's `hold` (s) and `readiness`;
-//! `profile=1` prints each cut along the path (`#` through, `s` sealed, `.` neither).
+//! `blue_cutoff`, `seed`, `burn_spread`, `quick`; the preheat monitor's `hold` (s) and
+//! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
+//! neither).
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;

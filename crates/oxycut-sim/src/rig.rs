@@ -71,9 +71,9 @@ pub struct SimRigParams {
     /// Run-to-run spread of the burn rate (`KerfParams::burn_speed`), a relative standard
     /// deviation in [0, 0.1] (default 0.015, *calibrated* in its scale below; 0: every run
     /// burns at the nominal rate, and a seed draws only the camera's noise). When positive,
-    /// each rig draws its burn rate once from `seed`:
-    /// the nominal rate × (1 + `burn_spread` · z), z ≈ N(0, 1) bounded at ±2√3 — the run-to-run
-    /// variation of a real cut (the oxygen's purity, standoff, the plate's surface). Its scale:
+    /// each rig draws its burn rate once from `seed`: the nominal rate × (1 + `burn_spread` ·
+    /// z), z ≈ N(0, 1) bounded at ±2√3 — the run-to-run variation of a real cut (the
+    /// oxygen's purity, standoff, the plate's surface). Its scale:
     /// 1 % less oxygen purity cuts ≈15 % slower (AWS Welding Handbook's figure, as quoted by
     /// gas suppliers), and cylinder oxygen is sold at ≥ 99.5 %, so ±0.1 % purity is ±1.5 %.
     /// Near the edge where a fast cut can just sustain itself, where it is lost depends on
