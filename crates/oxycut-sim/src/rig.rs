@@ -78,7 +78,8 @@ pub struct SimRigParams {
     /// gas suppliers), and cylinder oxygen is sold at ≥ 99.5 %, so ±0.1 % purity is ±1.5 %.
     /// Near the edge where a fast cut can just sustain itself, where it is lost depends on
     /// the burn rate to within a fraction of a percent (SIM_STATUS.md, session 8), so that
-    /// edge is a distribution over runs, and seeds sample it only with a spread.
+    /// edge is a distribution over runs, and seeds sample it only with a spread. The rig's
+    /// `params()` keep the nominal rate; the drawn one is `kerf().params().burn_speed`.
     pub burn_spread: f64,
 }
 
