@@ -302,9 +302,10 @@ impl SuperStep {
 const MAX_STAGES: usize = 40;
 
 /// The longest coupling of the windowed step, in explicit limits ([`Plate::stable_dt`]): one
-/// frame of 1/30 s on the default grid is ≈10, 0.1 s frames (≈30) and 0.25 mm cells at 30 fps
-/// (≈37) stay within 15 K of the explicit scheme; at ≈70 and ≈145 the cells beside the window
-/// overshoot (`the_windowed_step_is_stable_on_long_frames`).
+/// frame of 1/30 s on the default grid is ≈10 (one coupling), 0.1 s frames ≈30 (one); 0.25 mm
+/// cells at 30 fps (≈37) and 0.25 s frames on the default grid (≈70) take two and three, and
+/// each stays within 20 K of the explicit scheme (`the_windowed_step_is_stable_on_long_frames`);
+/// in one coupling of ≈70 or ≈145 limits the cells beside the window overshoot.
 const MAX_COUPLING: f64 = 32.0;
 
 /// How [`Plate::sweep`] turns a row's rate `M` into its new enthalpy.
@@ -1010,8 +1011,9 @@ impl Plate {
                     self.place_flame(flame.as_ref());
                 }
                 self.sweep(Update::Euler(dt), Region::Inside { a, b, ya, yb, dt });
-                if k == 0 {
-                    // The first sweep's take is the window faces' part of the start rate.
+                if k == 0 && dt > 0.0 {
+                    // The first sweep's take is the window faces' part of the start rate (a
+                    // step of no duration takes nothing, and has no rate to learn).
                     for g in ghosts.iter_mut() {
                         g.rate += self.stages.lost.get(g.i).copied().unwrap_or(0.0) / dt;
                     }
@@ -2316,6 +2318,31 @@ mod tests {
                 ((after - before) / before).abs() < 1e-9,
                 "{scheme:?}: {before} -> {after}"
             );
+        }
+        Ok(())
+    }
+
+    /// A windowed step of no duration changes nothing and stays finite, on any number of
+    /// sub-steps (a zero-length sub-step has no rate to learn from the window's faces).
+    #[test]
+    fn a_windowed_step_of_no_duration_changes_nothing() -> Result<(), SimError> {
+        let mut plate = Plate::new(small(3))?;
+        let (nx, ny, nz) = plate.dims();
+        for i in 0..nx * ny * nz {
+            plate.set_open(i, false, Some(20.0 + ((i * 7919) % 1700) as f64));
+        }
+        let before = plate.temperatures().to_vec();
+        for n in [1, 2, 5] {
+            plate.advance_windowed(
+                SuperStep::Rkl1,
+                0.0,
+                n,
+                (7..15, 3..12),
+                &|_| None,
+                &mut |_, _| Ok(()),
+            )?;
+            assert!(plate.total_enthalpy().is_finite(), "n = {n}");
+            assert_eq!(plate.temperatures(), &before[..], "n = {n}");
         }
         Ok(())
     }
