@@ -664,8 +664,19 @@ impl CuttingSession {
     /// # Errors
     /// [`SessionError::Control`] for invalid parameters ([`SpeedController::new`]),
     /// [`SessionError::CuttingStarted`] once a control tick has been processed or the session
-    /// has stopped. The session is unchanged then.
+    /// has stopped. The session is consumed then, like any builder's: a session that may be
+    /// cutting takes [`set_control`](Self::set_control), which leaves it as it was.
     pub fn with_control(mut self, control: ControlParams) -> Result<Self, SessionError> {
+        self.set_control(control)?;
+        Ok(self)
+    }
+
+    /// [`with_control`](Self::with_control) in place: on an error the session is unchanged
+    /// (and keeps supervising whatever it drives).
+    ///
+    /// # Errors
+    /// As [`with_control`](Self::with_control).
+    pub fn set_control(&mut self, control: ControlParams) -> Result<(), SessionError> {
         if self.cutting || self.phase.is_stopped() {
             return Err(SessionError::CuttingStarted);
         }
@@ -679,7 +690,7 @@ impl CuttingSession {
         }
         self.controller = controller;
         self.params.control = control;
-        Ok(self)
+        Ok(())
     }
 
     /// The controller's parameters (paper §6 C): [`SessionParams::control`], or those of
@@ -880,8 +891,11 @@ impl CuttingSession {
     /// and `Some` of why the session stopped when it stopped first (as [`run`](Self::run) returns
     /// it; with `until` [`Phase::Finished`] or [`Phase::Aborted`] it never pauses).
     ///
-    /// A session already in `until` or later, and still running, returns `None` at once without
-    /// touching the camera, the torch or the telemetry.
+    /// A session already in `until` or later, still running and not yet cutting, returns
+    /// `None` at once without touching the camera, the torch or the telemetry. A session that
+    /// is cutting (a control tick processed: the oxygen may be on) never pauses: `run_until`
+    /// drives it to its stop as [`run`](Self::run) does, since a pause there would leave the
+    /// flame burning with nobody supervising it.
     ///
     /// [`run`](Self::run) (or `run_until` again) resumes: the telemetry, the torch's commands and
     /// the stop are then exactly those of one uninterrupted `run`, except that the resuming call
@@ -893,8 +907,9 @@ impl CuttingSession {
     /// ([`with_open_loop`](Self::with_open_loop), [`with_control`](Self::with_control)), one
     /// preheat for several cuts.
     ///
-    /// Nothing of the supervisor is suspended: on a live rig, frames keep arriving during a
-    /// pause, and a resumed session whose next frame comes more than
+    /// During a pause nothing supervises the rig — no frame is read, no stop handle checked —
+    /// which is safe only because the torch stands still with the oxygen off. On a live rig,
+    /// frames keep arriving meanwhile, and a resumed session whose next frame comes more than
     /// [`SupervisorParams::max_dt`] after the last one aborts ([`Fault::FrameIntervalTooLong`]).
     ///
     /// ```
@@ -985,10 +1000,13 @@ impl CuttingSession {
         T: Torch + ?Sized,
         S: TelemetrySink + ?Sized,
     {
-        let paused = |phase: Phase| {
-            !phase.is_stopped() && until.is_some_and(|until| stage(phase) >= stage(until))
+        // Never while cutting: the oxygen may be on.
+        let paused = |phase: Phase, cutting: bool| {
+            !phase.is_stopped()
+                && !cutting
+                && until.is_some_and(|until| stage(phase) >= stage(until))
         };
-        if paused(self.phase) {
+        if paused(self.phase, self.cutting) {
             return None;
         }
         let mut oxygen = false;
@@ -1038,7 +1056,7 @@ impl CuttingSession {
             }
             // Only a running session pauses, so nothing was lost: `lost` is only set once
             // stopped.
-            if paused(self.phase) {
+            if paused(self.phase, self.cutting) {
                 return None;
             }
         }
@@ -1653,6 +1671,21 @@ mod tests {
             cutting.clone().with_control(settled).err(),
             Some(SessionError::CuttingStarted)
         );
+        // In place, the refused session is the same session, still cutting with its law.
+        let before = cutting.clone();
+        assert_eq!(
+            cutting.set_control(settled).err(),
+            Some(SessionError::CuttingStarted)
+        );
+        assert_eq!(cutting.control_params(), before.control_params());
+        assert_eq!(cutting.phase(), Phase::Control);
+        // A cutting session does not pause at control (the oxygen may be on): `run_until`
+        // drives it to its stop, here the camera's end of stream.
+        let (mut calls, mut samples) = (Calls::default(), Vec::new());
+        let reason = cutting.run_until(Phase::Control, &mut camera, &mut calls, &mut samples);
+        assert!(reason.is_some(), "paused while cutting");
+        assert!(cutting.phase().is_stopped());
+        assert!(!samples.is_empty());
         let mut stopped = session(Conditioning::Frames(2));
         let _ = stopped.request_stop();
         assert_eq!(
