@@ -374,7 +374,10 @@ impl Kerf {
     }
 
     /// Enthalpy the burnt steel carried out of the plate so far, J: each removed cell's own
-    /// (the calibrated model) or, with [`KerfParams::slag_temperature`], the slag's.
+    /// (the calibrated model) or, with [`KerfParams::slag_temperature`], the slag's; and where
+    /// a column's last sliver burns with no steel left beside or below it, that sliver's
+    /// enthalpy and its reaction heat, both blown out (so that the plate gains
+    /// [`reaction_heat`](Self::reaction_heat) less this).
     pub fn slag_heat(&self) -> f64 {
         self.slag_heat
     }
@@ -544,8 +547,9 @@ impl Kerf {
         }
         let through = self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12;
         self.burnt_mass += db * cell_mass;
-        let mut heat = heat_per_burnt * db; // J per kg of this cell
-        self.reaction_heat += heat * cell_mass;
+        let released = heat_per_burnt * db; // J per kg of this cell
+        let mut heat = released;
+        self.reaction_heat += released * cell_mass;
         let e_cell = plate.enthalpy_at(i);
         // J per kg of this cell that leave the plate with the slag.
         let slag = if p.slag_temperature > 0.0 {
@@ -585,8 +589,8 @@ impl Kerf {
             }
         } else {
             // The last sliver of a column: nothing is left to hold it or to take the heat,
-            // the jet blows it out with the slag.
-            self.slag_heat += e_cell * cell_mass;
+            // the jet blows it out with the slag — its enthalpy and the reaction's heat.
+            self.slag_heat += (e_cell + released) * cell_mass;
             self.open(plate, i);
             return;
         }
@@ -969,6 +973,40 @@ mod tests {
         assert_eq!(out.success_ratio(), 1.0, "{out:?}");
         assert!(kerf.reaction_heat() > 0.0);
         assert!(plate.temperature(ix + 2, iy, 0).unwrap_or(0.0) > 1000.0);
+        Ok(())
+    }
+
+    /// The last sliver of a column, with no steel beside or below it to take its reaction
+    /// heat, leaves with that heat and its own enthalpy: the plate's balance (gain = reaction
+    /// heat − slag heat) holds there too.
+    #[test]
+    fn a_last_sliver_blows_out_with_its_reaction_heat() -> Result<(), SimError> {
+        let mut plate = plate()?;
+        let (nx, ny, nz) = plate.dims();
+        for i in 0..nx * ny * nz {
+            plate.set_open(i, true, None);
+        }
+        let (ix, iy) = plate.column_at(0.005, 0.0).unwrap_or((0, 0));
+        let last = plate.index(ix, iy, nz - 1).unwrap_or(0);
+        plate.set_open(last, false, Some(1000.0));
+        let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
+        let jet = Jet {
+            x: 0.005,
+            y: 0.0,
+            oxygen: true,
+        };
+        let before = plate.total_enthalpy();
+        for _ in 0..200 {
+            kerf.step(&mut plate, 1e-3, &jet)?;
+        }
+        assert!(plate.is_open(last), "the sliver burnt");
+        let gained = plate.total_enthalpy() - before;
+        let balance = kerf.reaction_heat() - kerf.slag_heat();
+        assert!(kerf.reaction_heat() > 0.0);
+        assert!(
+            (gained - balance).abs() < 1e-9 * kerf.reaction_heat(),
+            "gained {gained} J, balance {balance} J"
+        );
         Ok(())
     }
 
