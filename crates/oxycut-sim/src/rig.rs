@@ -691,8 +691,16 @@ mod tests {
             .filter(|r| rates.iter().filter(|q| q == r).count() == 1)
             .count();
         assert_eq!(distinct, rates.len(), "{rates:?}");
-        let mean = rates.iter().sum::<f64>() / 20.0 / nominal - 1.0;
-        assert!(mean.abs() < 0.015, "mean deviation {mean}");
+        // Centred and of the stated spread: the mean within 3σ/√20 of the nominal rate, the
+        // draws' standard deviation within a factor 1.5 of 1.5 % (measured −0.44 %, 1.18 %).
+        let dev: Vec<f64> = rates.iter().map(|r| r / nominal - 1.0).collect();
+        let mean = dev.iter().sum::<f64>() / 20.0;
+        let sd = (dev.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / 20.0).sqrt();
+        assert!(
+            mean.abs() < 3.0 * 0.015 / 20f64.sqrt(),
+            "mean deviation {mean}"
+        );
+        assert!(sd > 0.015 / 1.5 && sd < 0.015 * 1.5, "spread {sd}");
         let (mut a, mut b) = (rig(7, 0.0)?, rig(7, 0.05)?);
         for _ in 0..3 {
             let fa = a.next_frame()?.map(|f| f.image.to_rgb_image());

@@ -105,6 +105,7 @@ fn the_fast_cuts_are_lost_part_way_as_in_the_paper_on_seeds_1_to_5() {
         .flat_map(|seed| THICKNESSES_IN.iter().map(move |&d| (seed, d, Mode::Fast)))
         .collect();
     let done = run_jobs(&jobs, &ExperimentParams::default());
+    assert_eq!(done.len(), jobs.len());
     for (seed, fast) in (1..=5).zip(done.chunks(3)) {
         let r: Vec<f64> = fast.iter().map(|s| s.success_ratio).collect();
         assert!(
@@ -194,6 +195,7 @@ fn the_papers_table_holds_on_seeds_1_to_5() {
         })
         .collect();
     let done = run_jobs(&jobs, &ExperimentParams::default());
+    assert_eq!(done.len(), jobs.len());
     for (seed, runs) in (1..=5).zip(done.chunks(9)) {
         let ratios = |v: &[RunSummary]| v.iter().map(|s| s.success_ratio).collect::<Vec<_>>();
         let (slow, fast, controlled) = (
@@ -202,7 +204,10 @@ fn the_papers_table_holds_on_seeds_1_to_5() {
             runs.get(6..9).unwrap_or_default(),
         );
         let (s, f) = (ratios(slow), ratios(fast));
+        assert!(s.len() == 3 && f.len() == 3 && controlled.len() == 3);
         assert_controlled_pattern(controlled, &format!("seed {seed}"));
+        let not_rising = |r: &[f64]| r.windows(2).all(|w| w[1] <= w[0]);
+        assert!(not_rising(&s) && not_rising(&f), "seed {seed}: {s:?} {f:?}");
         let paper = |r: &[f64], want: [f64; 3]| r.iter().zip(want).all(|(&a, b)| near_paper(a, b));
         assert!(
             paper(&s, [1.0, 0.9, 0.4]) && s.first().is_some_and(|&x| x >= 0.98),

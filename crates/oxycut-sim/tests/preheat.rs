@@ -55,13 +55,19 @@ fn every_mode_from_one_preheat_is_its_separate_run() {
         assert_same(run, &alone(0.25, mode, &params), mode.name());
         assert_eq!(run.summary.stop, "path complete", "{}", mode.name());
     }
-    // The shared part really is shared, and the modes then differ.
-    let shared = forked
-        .iter()
-        .map(|r| r.samples.iter().take_while(|s| s.velocity == 0.0).count())
-        .min()
-        .unwrap_or(0);
-    assert!(shared > 30, "{shared} shared ticks");
+    // Every mode's record begins with the preheat's own, sample for sample (a separate run
+    // would too: the fork is observable only in the time it saves), and the modes then differ.
+    let plate = preheat(0.25, &params).unwrap_or_else(|e| panic!("{e}"));
+    let shared = plate.samples();
+    assert!(shared.len() > 30, "{} preheat ticks", shared.len());
+    for run in &forked {
+        assert_eq!(
+            run.samples.get(..shared.len()),
+            Some(shared),
+            "{:?}",
+            run.summary.mode
+        );
+    }
     assert!(forked.windows(2).all(|w| w[0].samples != w[1].samples));
 }
 
