@@ -330,9 +330,10 @@ pub enum SessionError {
         /// The rule it breaks.
         reason: &'static str,
     },
-    /// [`CuttingSession::with_control`] on a session that has processed a control tick or has
-    /// stopped: the controller in use is not replaced mid-cut.
-    #[error("the controller cannot be replaced once cutting has begun")]
+    /// [`CuttingSession::with_control`] or [`CuttingSession::set_control`] on a session that
+    /// has processed a control tick (the controller in use is not replaced mid-cut) or has
+    /// stopped (in any phase: there is nothing left to control).
+    #[error("the controller cannot be replaced once cutting has begun or the session stopped")]
     CuttingStarted,
 }
 
@@ -905,7 +906,9 @@ impl CuttingSession {
     /// (as on every phase change). Paused at [`Phase::Control`], the session has not cut yet:
     /// a clone of it (with a clone of a simulated camera) can be continued in another speed mode
     /// ([`with_open_loop`](Self::with_open_loop), [`with_control`](Self::with_control)), one
-    /// preheat for several cuts.
+    /// preheat for several cuts. Clones share their [`StopHandle`] and [`ControlTrigger`]: a
+    /// stop pressed for one stops every clone (the safe side), and one trigger is taken by
+    /// whichever clone reads it first.
     ///
     /// During a pause nothing supervises the rig — no frame is read, no stop handle checked —
     /// which is safe only because the torch stands still with the oxygen off. On a live rig,

@@ -399,6 +399,11 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
 /// Runs every job of every group in parallel on rayon's pool, each after its group's shared
 /// first stage, and returns the results in the jobs' order (group after group).
 ///
+/// Workers wait for a preparation on a condition variable, blocking their rayon thread: so
+/// `prepare` and `run` must not use rayon themselves (a blocked worker could otherwise be
+/// handed a task that waits on a preparation below it on its own stack). Today's — a
+/// simulated preheat and cut — do not.
+///
 /// `prepare` runs once per group (a plate's preheat), and `run` each job of the group from what
 /// it returned (a mode continued from the preheat). The workers take what is ready from one
 /// queue in falling cost (longest processing time first, Graham 1969): a group's preparation
