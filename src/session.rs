@@ -330,10 +330,11 @@ pub enum SessionError {
         /// The rule it breaks.
         reason: &'static str,
     },
-    /// [`CuttingSession::with_control`] or [`CuttingSession::set_control`] on a session that
-    /// has processed a control tick (the controller in use is not replaced mid-cut) or has
-    /// stopped (in any phase: there is nothing left to control).
-    #[error("the controller cannot be replaced once cutting has begun or the session stopped")]
+    /// [`CuttingSession::with_control`], [`CuttingSession::set_control`] or
+    /// [`CuttingSession::with_open_loop`] on a session that has processed a control tick (the
+    /// speed source in use is not replaced mid-cut) or has stopped (in any phase: there is
+    /// nothing left to control).
+    #[error("the speed source cannot be replaced once cutting has begun or the session stopped")]
     CuttingStarted,
 }
 
@@ -606,8 +607,13 @@ impl CuttingSession {
     /// ```
     ///
     /// # Errors
-    /// [`SessionError::OpenLoop`] from [`OpenLoop::validate`].
+    /// [`SessionError::OpenLoop`] from [`OpenLoop::validate`]; [`SessionError::CuttingStarted`]
+    /// once a control tick has been processed or the session has stopped (the speed source is
+    /// not swapped mid-cut, as the controller is not: [`with_control`](Self::with_control)).
     pub fn with_open_loop(mut self, open_loop: OpenLoop) -> Result<Self, SessionError> {
+        if self.cutting || self.phase.is_stopped() {
+            return Err(SessionError::CuttingStarted);
+        }
         open_loop.validate()?;
         self.open_loop = Some(open_loop);
         Ok(self)
@@ -1672,6 +1678,10 @@ mod tests {
         assert_eq!(cutting.phase(), Phase::Control);
         assert_eq!(
             cutting.clone().with_control(settled).err(),
+            Some(SessionError::CuttingStarted)
+        );
+        assert_eq!(
+            cutting.clone().with_open_loop(OpenLoop::step(0.01)).err(),
             Some(SessionError::CuttingStarted)
         );
         // In place, the refused session is the same session, still cutting with its law.
