@@ -976,6 +976,27 @@ mod tests {
         Ok(())
     }
 
+    /// 0.2 s of the oxygen jet standing at x = 5 mm over `plate`: the kerf, what the plate
+    /// gained (J) and what the kerf's accounts say it should (reaction heat − slag heat).
+    fn burn_under_the_jet(
+        params: KerfParams,
+        plate: &mut Plate,
+    ) -> Result<(Kerf, f64, f64), SimError> {
+        let mut kerf = Kerf::new(params, plate)?;
+        let jet = Jet {
+            x: 0.005,
+            y: 0.0,
+            oxygen: true,
+        };
+        let before = plate.total_enthalpy();
+        for _ in 0..200 {
+            kerf.step(plate, 1e-3, &jet)?;
+        }
+        let gained = plate.total_enthalpy() - before;
+        let balance = kerf.reaction_heat() - kerf.slag_heat();
+        Ok((kerf, gained, balance))
+    }
+
     /// The last sliver of a column, with no steel beside or below it to take its reaction
     /// heat, leaves with that heat and its own enthalpy: the plate's balance (gain = reaction
     /// heat − slag heat) holds there too.
@@ -989,19 +1010,8 @@ mod tests {
         let (ix, iy) = plate.column_at(0.005, 0.0).unwrap_or((0, 0));
         let last = plate.index(ix, iy, nz - 1).unwrap_or(0);
         plate.set_open(last, false, Some(1000.0));
-        let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
-        let jet = Jet {
-            x: 0.005,
-            y: 0.0,
-            oxygen: true,
-        };
-        let before = plate.total_enthalpy();
-        for _ in 0..200 {
-            kerf.step(&mut plate, 1e-3, &jet)?;
-        }
+        let (kerf, gained, balance) = burn_under_the_jet(KerfParams::default(), &mut plate)?;
         assert!(plate.is_open(last), "the sliver burnt");
-        let gained = plate.total_enthalpy() - before;
-        let balance = kerf.reaction_heat() - kerf.slag_heat();
         assert!(kerf.reaction_heat() > 0.0);
         assert!(
             (gained - balance).abs() < 1e-9 * kerf.reaction_heat(),
@@ -1026,18 +1036,8 @@ mod tests {
                 melt: 5000.0, // nothing runs off: the balance is the burn's alone
                 ..KerfParams::default()
             };
-            let mut kerf = Kerf::new(params, &plate)?;
-            let jet = Jet {
-                x: 0.005,
-                y: 0.0,
-                oxygen: true,
-            };
             let before = plate.total_enthalpy();
-            for _ in 0..200 {
-                kerf.step(&mut plate, 1e-3, &jet)?;
-            }
-            let gained = plate.total_enthalpy() - before;
-            let balance = kerf.reaction_heat() - kerf.slag_heat();
+            let (kerf, gained, balance) = burn_under_the_jet(params, &mut plate)?;
             assert!(kerf.burnt_mass() > 0.0);
             assert!(
                 (gained - balance).abs() < 1e-9 * before,
