@@ -6,7 +6,7 @@
 //!     quick=1 layers=0 surface=half oxygen_flow=2.5 physical_runoff=1 heat_share=0.77
 //! ```
 //!
-//! `v`: speeds in m/s, `c` for vision control (the paper's law). Grid: `cell` (mm), `layers`,
+//! `v`: speeds in m/s, `c` for vision control (the paper's law), `S` for the settled law. Grid: `cell` (mm), `layers`,
 //! `layer_mm`, `surface` (`centre`/`half`); kerf constants by their field names; `flame_power`,
 //! `blue_cutoff`, `seed`, `burn_spread`, `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
@@ -31,7 +31,12 @@ fn main() {
         match k {
             "d" => plates = list(v),
             "profile" => profile = x > 0.0,
-            "v" => speeds = v.split(',').map(|s| s.parse().ok()).collect(),
+            "v" => {
+                speeds = v
+                    .split(',')
+                    .map(|s| if s == "S" { Some(-1.0) } else { s.parse().ok() })
+                    .collect()
+            }
             "quick" => p.path_length = if x > 0.0 { 0.04 } else { 0.06 },
             "path_mm" => p.path_length = x * 1e-3,
             "cell" => p.rig.plate.cell = x * 1e-3,
@@ -48,6 +53,7 @@ fn main() {
             "burn_spread" => p.rig.burn_spread = x,
             "flame_power" => p.rig.flame_power = x,
             "blue_cutoff" => p.rig.camera.blue_cutoff_temperature = x,
+            "slot_reach" => p.rig.camera.slot_reach = x * 1e-3,
             "heat_share" => k2.heat_share = x,
             "downward_weight" => k2.downward_weight = x,
             "drag_length" => k2.drag_length = x * 1e-3,
@@ -90,6 +96,7 @@ fn main() {
                             break;
                         };
                         let r = match v {
+                            Some(v) if v < 0.0 => run_cut(d, Mode::Settled, &p),
                             Some(v) => run_cut_open_loop(d, OpenLoop::step(v), &p),
                             None => run_cut(d, Mode::Controlled, &p),
                         };
@@ -121,7 +128,11 @@ fn main() {
                                 let stations = if profile { format!("\n    {stations}") } else { String::new() };
                                 format!(
                                     "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}   c {:.3} i {:.3} s {:.3}  runoff {:.1} frozen {:.1} mm³ burnt {:.2} g{stations}",
-                                    v.map_or("ctl".into(), |v| format!("{:.3}", v * 100.0)),
+                                    match v {
+                                        None => "ctl".into(),
+                                        Some(v) if v < 0.0 => "settl".into(),
+                                        Some(v) => format!("{:.3}", v * 100.0),
+                                    },
                                     s.success_ratio, s.sealed_ratio, s.kerf_width * 1e3,
                                     s.mean_speed * 100.0, s.preheat_detected.unwrap_or(f64::NAN),
                                     mean(&|s| s.convexity), mean(&|s| s.intensity), mean(&|s| s.state),

@@ -99,6 +99,12 @@ pub struct CameraParams {
     pub spark_rate: f64,
     /// The flame's look.
     pub flame: FlameLook,
+    /// How far from its walls a slot seen from above still glows like them, m (default 4 mm:
+    /// half the widest top opening the experiment cuts, 7.5 mm on the 3/16 in plate at
+    /// 0.2 cm/s, so that every kerf glows as a cavity of its walls; session 9, SIM_STATUS.md:
+    /// 2 mm left a dark line down the middle of openings wider than 4 mm, 9 cells at chart
+    /// speeds, and the pool's convexity jumped with the kerf's width by one cell). Finite, > 0.
+    pub slot_reach: f64,
 }
 
 impl Default for CameraParams {
@@ -120,6 +126,7 @@ impl Default for CameraParams {
             prnu: 0.01,
             spark_rate: 6.0,
             flame: FlameLook::default(),
+            slot_reach: 4e-3,
         }
     }
 }
@@ -147,6 +154,7 @@ impl CameraParams {
         crate::non_negative("read_noise", self.read_noise)?;
         crate::non_negative("prnu", self.prnu)?;
         crate::non_negative("spark_rate", self.spark_rate)?;
+        positive("slot_reach", self.slot_reach)?;
         for (i, (&p, &t)) in self.peaks.iter().zip(&self.tint).enumerate() {
             positive(["peaks.r", "peaks.g", "peaks.b"][i % 3], p)?;
             positive(["tint.r", "tint.g", "tint.b"][i % 3], t)?;
@@ -585,14 +593,13 @@ impl Renderer {
 
     /// Display temperature per column: the topmost remaining cell; a column cut through shows
     /// the glow of its kerf walls (a narrow slot radiates at about the mean temperature of the
-    /// walls around it, up to `SLOT_REACH` away). Each fill pass reads only the previous pass,
-    /// so a hot spot cannot smear along the slot.
+    /// walls around it, up to [`CameraParams::slot_reach`] away). Each fill pass reads only the
+    /// previous pass, so a hot spot cannot smear along the slot.
     fn update_display(&mut self, plate: &Plate) {
-        // A length, not a cell count, so that the slot looks the same on every grid: 2 mm, half
-        // of the widest kerf the experiment cuts (4.4 mm, the thin plate at 0.2 cm/s); 4 cells
-        // of the default 0.5 mm grid, as before.
-        const SLOT_REACH: f64 = 2e-3;
-        let passes = (SLOT_REACH / plate.params().cell).round().max(1.0) as usize;
+        // A length, not a cell count, so that the slot looks the same on every grid.
+        let passes = (self.params.slot_reach / plate.params().cell)
+            .round()
+            .max(1.0) as usize;
         let (nx, ny, _) = plate.dims();
         let ambient = plate.params().ambient as f32;
         // A column whose top cell is gone is a slot or notch seen from above: it glows like the
@@ -1000,6 +1007,66 @@ mod tests {
             assert!(mean(&hotter) >= mean(&hot), "channel {c}");
             assert!(mean(&hot) > mean(&a), "channel {c}");
         }
+        Ok(())
+    }
+
+    /// A through slot 4.5 mm wide (9 cells, the kerf's top opening at chart speeds) glows like
+    /// its walls across its whole width; with the old 2 mm reach its middle line stayed dark,
+    /// and the pool's convexity jumped with the kerf's width (SIM_STATUS.md, session 9).
+    #[test]
+    fn a_kerf_as_wide_as_the_experiments_glows_across_its_middle() -> Result<(), SimError> {
+        let frame = |slot_reach: f64| -> Result<RgbImage, SimError> {
+            let params = CameraParams {
+                width: 160,
+                height: 120,
+                prnu: 0.0,
+                read_noise: 0.0,
+                spark_rate: 0.0,
+                slot_reach,
+                ..CameraParams::default()
+            };
+            let mut plate = Plate::new(PlateParams {
+                length: 0.03,
+                width: 0.02,
+                layers: 2,
+                ..PlateParams::default()
+            })?;
+            let (nx, ny, nz) = plate.dims();
+            let mid = plate.center_row();
+            for ix in 0..nx {
+                for iy in 0..ny {
+                    for iz in 0..nz {
+                        let slot = ix < nx / 2 && iy.abs_diff(mid) <= 4;
+                        if let Some(i) = plate.index(ix, iy, iz) {
+                            plate.set_open(i, slot, Some(1000.0));
+                        }
+                    }
+                }
+            }
+            let mut img = RgbImage::new(1, 1);
+            Renderer::new(params, 3)?.render_into(&plate, (0.015, 0.0), 0, false, &mut img);
+            Ok(img)
+        };
+        // 6.5 mm behind the torch (image x 15), clear of the flame: the slot's middle row, a
+        // wall 3.5 mm beside it.
+        let (middle, wall) = (
+            |img: &RgbImage| img.get_pixel(15, 60)[0],
+            |img: &RgbImage| img.get_pixel(15, 95)[0],
+        );
+        let now = frame(CameraParams::default().slot_reach)?;
+        assert!(wall(&now) > 100, "the walls glow: {}", wall(&now));
+        assert!(
+            middle(&now).abs_diff(wall(&now)) <= wall(&now) / 4,
+            "middle {} against wall {}",
+            middle(&now),
+            wall(&now)
+        );
+        let old = frame(2e-3)?;
+        assert!(
+            middle(&old) < 20,
+            "2 mm: a dark middle line, {}",
+            middle(&old)
+        );
         Ok(())
     }
 }

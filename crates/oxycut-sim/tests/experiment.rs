@@ -254,6 +254,46 @@ fn the_thick_plate_has_a_window_of_good_speeds() {
     );
 }
 
+/// Plates the experiment does not use (issue 14, item 5), quick variant: under the settled law
+/// (issue 15) with the same parameters, 3/16, 5/16, 7/16, 5/8 and 3/4 in are each cut (≥ 0.98),
+/// the mean speed falls with thickness, and each plate's mean speed is inside its window: a
+/// constant cut at it succeeds too. (The paper's law overshoots on the preheated start of the
+/// two thickest and stops to re-heat, which re-seals: SIM_STATUS.md, session 9.)
+#[test]
+fn plates_the_experiment_does_not_use_are_cut_at_a_speed_falling_with_thickness() {
+    const UNSEEN_IN: [f64; 5] = [0.1875, 0.3125, 0.4375, 0.625, 0.75];
+    let params = ExperimentParams::quick();
+    let jobs: Vec<(u64, f64, Mode)> = UNSEEN_IN.iter().map(|&d| (1, d, Mode::Settled)).collect();
+    let settled = run_jobs(&jobs, &params);
+    assert_eq!(settled.len(), UNSEEN_IN.len());
+    assert_controlled_pattern(&settled, "unseen plates, settled law");
+    let constant: Vec<f64> = std::thread::scope(|s| {
+        let cuts: Vec<_> = UNSEEN_IN
+            .iter()
+            .zip(&settled)
+            .map(|(&d, run)| {
+                let v = run.mean_speed;
+                s.spawn(move || {
+                    run_cut_open_loop(d, OpenLoop::step(v), &params)
+                        .unwrap_or_else(|e| panic!("{e}"))
+                        .summary
+                        .success_ratio
+                })
+            })
+            .collect();
+        cuts.into_iter()
+            .map(|c| c.join().unwrap_or_else(|_| panic!("a cut panicked")))
+            .collect()
+    });
+    for ((d, run), ratio) in UNSEEN_IN.iter().zip(&settled).zip(&constant) {
+        assert!(
+            *ratio >= 0.98,
+            "{d} in at a constant {:.3} cm/s: {ratio}",
+            run.mean_speed * 100.0
+        );
+    }
+}
+
 /// Issue 14 (session 5): on the grid-consistent configuration (1/16 in layers, the half-cell
 /// face, physical runoff) it is the oxygen supply that loses the fast cut on the thick plate
 /// (`v_max ∝ 1/d`): without a supply limit the 0.5 in plate cuts at 3.2 cm/s, with 3.5 m³/h it

@@ -68,7 +68,21 @@ fn every_mode_from_one_preheat_is_its_separate_run() {
             run.summary.mode
         );
     }
-    assert!(forked.windows(2).all(|w| w[0].samples != w[1].samples));
+    // Slow, fast and controlled differ; the settled law differs from both constant speeds but
+    // may match the paper's law here: on a 20 mm path it is still in its approach (it holds
+    // only after ≈2.4 s), which on the thin plate is the paper's ramp up to `v_max`.
+    for (i, a) in forked.iter().enumerate() {
+        for b in forked.iter().skip(i + 1) {
+            if (a.summary.mode, b.summary.mode) != (Mode::Controlled, Mode::Settled) {
+                assert!(
+                    a.samples != b.samples,
+                    "{:?} = {:?}",
+                    a.summary.mode,
+                    b.summary.mode
+                );
+            }
+        }
+    }
 }
 
 #[test]

@@ -1,0 +1,69 @@
+//! Development probe: frames of a constant-speed cut saved as PNG (every 0.5 s of cutting).
+//!
+//! ```text
+//! cargo run --release -p oxycut-sim --example frame_dump -- THICKNESS_IN SPEED_M_S OUT_DIR
+//! ```
+use nalgebra::Point3;
+use oxycut::hardware::{Camera, Torch};
+use oxycut::path::CutPath;
+use oxycut_sim::rig::{SimRig, SimRigParams};
+use oxycut_sim::thermal::PlateParams;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let d: f64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.25);
+    let v: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.01);
+    let out = args
+        .get(3)
+        .cloned()
+        .unwrap_or_else(|| "target/frames".into());
+    std::fs::create_dir_all(&out)?;
+    let mut rig = SimRig::new(SimRigParams {
+        plate: PlateParams {
+            thickness: d * 0.0254,
+            length: 0.09,
+            ..PlateParams::default()
+        },
+        approach_frames: 0,
+        ..SimRigParams::default()
+    })?;
+    let mut torch = rig.torch();
+    let path = CutPath::straight(Point3::origin(), Point3::new(0.06, 0.0, 0.0))?;
+    let mut k = 0u32;
+    while rig.ignition_time().is_none() {
+        rig.next_frame()?;
+        k += 1;
+    }
+    for _ in 0..30 {
+        rig.next_frame()?;
+    }
+    torch.set_oxygen(true)?;
+    torch.apply(&path.command(0.0, v))?;
+    for n in 0..(30.0 * 0.04 / v) as u32 {
+        let Some(frame) = rig.next_frame()? else {
+            break;
+        };
+        if n % 15 == 0 {
+            let img = frame.image.to_rgb_image();
+            let mut ppm = format!("P6 {} {} 255\n", img.width(), img.height()).into_bytes();
+            ppm.extend_from_slice(img.as_raw());
+            std::fs::write(format!("{out}/f{n:04}.ppm"), ppm)?;
+        }
+    }
+    // The kerf's open width in the top layer, widest over the path.
+    let p = rig.plate();
+    let (nx, ny, _) = p.dims();
+    let top = (0..nx)
+        .map(|ix| {
+            (0..ny)
+                .filter(|&iy| p.index(ix, iy, 0).is_some_and(|i| p.is_open(i)))
+                .count()
+        })
+        .max()
+        .unwrap_or(0);
+    println!(
+        "ignition after {k} frames; at {:.1} mm; widest top opening {top} cells",
+        rig.position() * 1e3
+    );
+    Ok(())
+}
