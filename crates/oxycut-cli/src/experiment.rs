@@ -102,8 +102,8 @@ pub struct Args {
     #[arg(long, value_name = "D", num_args = 1.., value_parser = positive_inches)]
     thickness: Vec<f64>,
     /// The window of good speeds instead: constant speeds log-spaced over 0.1–4 cm/s
-    /// (`--speeds` of them) and one controlled run per plate; writes `windows.csv` and
-    /// `windows.png`.
+    /// (`--speeds` of them) and one controlled run per plate and law of `--law`; writes
+    /// `windows.csv` and `windows.png`.
     #[arg(long, conflicts_with = "sensitivity")]
     sweep: bool,
     /// Number of sweep speeds (at least 2).
@@ -234,7 +234,12 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
         args.thickness.clone()
     };
     if args.sweep {
-        return crate::experiment_windows::sweep(args, &params, &thicknesses, progress);
+        let laws: &[Mode] = match args.law.as_str() {
+            "both" => &[Mode::Controlled, Mode::Settled],
+            "settled" => &[Mode::Settled],
+            _ => &[Mode::Controlled],
+        };
+        return crate::experiment_windows::sweep(args, &params, &thicknesses, laws, progress);
     }
     if args.sensitivity {
         return crate::experiment_windows::sensitivity(args, &params, progress);

@@ -5,9 +5,11 @@
 //! `--sweep` runs each plate (`--thickness`, default the paper's three) at `--speeds`
 //! constant speeds log-spaced from 0.1 to 4 cm/s, through the same session as the experiment
 //! (the control phase open loop, `CuttingSession::with_open_loop`), plus one vision-controlled
-//! run per plate; writes `DIR/windows.csv` ([`WINDOWS_HEADER`], SI units) and `DIR/windows.png`
-//! (success ratio against speed, one curve per plate, the controlled run's mean speed marked),
-//! and prints each plate's window: the speeds that cut ≥ 0.98.
+//! run per plate and law of `--law` (`both`: one of each); writes `DIR/windows.csv`
+//! ([`WINDOWS_HEADER`], SI units) and `DIR/windows.png` (success ratio against speed, one curve
+//! per plate, each controlled run's mean speed marked: dashed the paper's law, dotted the
+//! settled law), and prints each plate's window, the speeds that cut ≥ 0.98, with each law's
+//! mean speed and whether it is inside.
 //!
 //! `--sensitivity` reruns the nine-run experiment with each calibrated constant at ×0.9 and
 //! ×1.1 (and unchanged) on seeds `--seeds`; writes `DIR/sensitivity.csv`
@@ -48,10 +50,11 @@ pub fn sweep_speeds(n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// One sweep point.
+/// One sweep point: a constant `speed` (m/s), or a controlled run (`speed` 0, `law` its mode).
 struct Point {
     thickness_in: f64,
     speed: f64,
+    law: Option<Mode>,
     summary: RunSummary,
 }
 
@@ -63,6 +66,7 @@ pub fn sweep(
     args: &Args,
     params: &ExperimentParams,
     thicknesses: &[f64],
+    laws: &[Mode],
     progress: progress::Mode,
 ) -> Result<(), Box<dyn Error>> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
@@ -79,22 +83,31 @@ pub fn sweep(
         .par_iter()
         .map(|&d| {
             let plate = preheat(d, params).map_err(|e| e.to_string())?;
-            let jobs: Vec<Option<f64>> = speeds.iter().copied().map(Some).chain([None]).collect();
+            let jobs: Vec<Result<f64, Mode>> = speeds
+                .iter()
+                .copied()
+                .map(Ok)
+                .chain(laws.iter().copied().map(Err))
+                .collect();
             jobs.par_iter()
-                .map(|&v| {
-                    let r = match v {
-                        Some(v) => plate.run_open_loop(OpenLoop::step(v)),
-                        None => plate.run(Mode::Controlled, &mut |_| {}),
+                .map(|&job| {
+                    let r = match job {
+                        Ok(v) => plate.run_open_loop(OpenLoop::step(v)),
+                        Err(law) => plate.run(law, &mut |_| {}),
                     }
                     .map_err(|e| e.to_string())?;
                     runs.line(&format!(
                         "sweep {d:5.3} in at {}: success {:.2}",
-                        v.map_or("control".to_string(), |v| format!("{:.3} cm/s", 100.0 * v)),
+                        match job {
+                            Ok(v) => format!("{:.3} cm/s", 100.0 * v),
+                            Err(law) => law.name().to_string(),
+                        },
                         r.summary.success_ratio
                     ));
                     Ok(Point {
                         thickness_in: d,
-                        speed: v.unwrap_or(-1.0),
+                        speed: job.unwrap_or(0.0),
+                        law: job.err(),
                         summary: r.summary,
                     })
                 })
@@ -111,7 +124,7 @@ pub fn sweep(
     let points: Vec<Point> = results.into_iter().collect::<Result<_, _>>()?;
     let mut csv = String::from(WINDOWS_HEADER);
     csv.push('\n');
-    for p in points.iter().filter(|p| p.speed > 0.0) {
+    for p in points.iter().filter(|p| p.law.is_none()) {
         csv.push_str(&format!(
             "{},{:.6},{:.3},{:.6},{:.3}\n",
             p.thickness_in,
@@ -122,14 +135,15 @@ pub fn sweep(
         ));
     }
     std::fs::write(args.out().join("windows.csv"), csv)?;
-    println!(
-        "{:>6} {:>14} {:>14} {:>14}  success ratio per speed [cm/s]",
-        "d [in]", "window [cm/s]", "controlled", "in window"
-    );
+    let mut header = format!("{:>6} {:>14}", "d [in]", "window [cm/s]");
+    for law in laws {
+        header.push_str(&format!(" {:>11} {:>9}", law.name(), "in window"));
+    }
+    println!("{header}  success ratio per speed [cm/s]");
     for &d in thicknesses {
         let curve: Vec<&Point> = points
             .iter()
-            .filter(|p| p.thickness_in == d && p.speed > 0.0)
+            .filter(|p| p.thickness_in == d && p.law.is_none())
             .collect();
         let good: Vec<f64> = curve
             .iter()
@@ -140,25 +154,26 @@ pub fn sweep(
             (Some(lo), Some(hi)) => format!("{:.2}–{:.2}", 100.0 * lo, 100.0 * hi),
             _ => "none".to_string(),
         };
-        let controlled = points
-            .iter()
-            .find(|p| p.thickness_in == d && p.speed < 0.0)
-            .map(|p| p.summary.mean_speed);
-        let inside = controlled.is_some_and(|v| {
-            good.first().is_some_and(|&lo| v >= lo) && good.last().is_some_and(|&hi| v <= hi)
-        });
+        let mut row = format!("{d:>6.3} {window:>14}");
+        for &law in laws {
+            let controlled = points
+                .iter()
+                .find(|p| p.thickness_in == d && p.law == Some(law))
+                .map(|p| p.summary.mean_speed);
+            let inside = controlled.is_some_and(|v| {
+                good.first().is_some_and(|&lo| v >= lo) && good.last().is_some_and(|&hi| v <= hi)
+            });
+            row.push_str(&format!(
+                " {:>11} {:>9}",
+                controlled.map_or("-".to_string(), |v| format!("{:.3}", 100.0 * v)),
+                if inside { "yes" } else { "no" }
+            ));
+        }
         let ratios: Vec<String> = curve
             .iter()
             .map(|p| format!("{:.2}@{:.2}", p.summary.success_ratio, 100.0 * p.speed))
             .collect();
-        println!(
-            "{:>6.3} {:>14} {:>14} {:>14}  {}",
-            d,
-            window,
-            controlled.map_or("-".to_string(), |v| format!("{:.3}", 100.0 * v)),
-            if inside { "yes" } else { "no" },
-            ratios.join(" ")
-        );
+        println!("{row}  {}", ratios.join(" "));
     }
     plot_windows(&args.out().join("windows.png"), &points, thicknesses)?;
     println!(
@@ -169,8 +184,8 @@ pub fn sweep(
     Ok(())
 }
 
-/// Success ratio against speed (log axis), one curve per plate, the controlled run's mean
-/// speed as a dashed vertical line of the same colour.
+/// Success ratio against speed (log axis), one curve per plate, each controlled run's mean
+/// speed as a vertical line of the same colour (dashed: the paper's law; dotted: the settled).
 fn plot_windows(
     path: &std::path::Path,
     points: &[Point],
@@ -209,7 +224,7 @@ fn plot_windows(
         let color = COLORS.get(k % COLORS.len()).copied().unwrap_or(BLACK);
         let curve: Vec<(f64, f64)> = points
             .iter()
-            .filter(|p| p.thickness_in == d && p.speed > 0.0)
+            .filter(|p| p.thickness_in == d && p.law.is_none())
             .map(|p| (100.0 * p.speed, p.summary.success_ratio))
             .collect();
         chart
@@ -223,18 +238,21 @@ fn plot_windows(
                 .iter()
                 .map(|&(x, y)| Circle::new((x, y), 4, color.filled())),
         )?;
-        if let Some(v) = points
-            .iter()
-            .find(|p| p.thickness_in == d && p.speed < 0.0)
-            .map(|p| 100.0 * p.summary.mean_speed)
-            .filter(|v| *v > 0.0)
-        {
-            chart.draw_series(DashedLineSeries::new(
-                vec![(v, 0.0), (v, 1.05)],
-                8,
-                5,
-                color.stroke_width(2),
-            ))?;
+        for p in points.iter().filter(|p| p.thickness_in == d) {
+            let v = 100.0 * p.summary.mean_speed;
+            let (dash, gap) = match p.law {
+                Some(Mode::Settled) => (2, 4),
+                Some(_) => (8, 5),
+                None => continue,
+            };
+            if v > 0.0 {
+                chart.draw_series(DashedLineSeries::new(
+                    vec![(v, 0.0), (v, 1.05)],
+                    dash,
+                    gap,
+                    color.stroke_width(2),
+                ))?;
+            }
         }
     }
     chart

@@ -117,3 +117,56 @@ fn both_laws_write_the_steadiness_columns_and_both_figures() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 14, item 5: `--sweep --law both` marks each law's controlled run against the window
+/// (one column pair per law), and `windows.csv` holds the constant speeds only. Quick path, one
+/// plate, the two end speeds (0.1 and 4 cm/s: both fail on the 0.5 in plate, so no window).
+#[test]
+fn the_sweep_marks_each_laws_controlled_speed() {
+    let dir = std::env::temp_dir().join(format!("oxycut-sweep-laws-{}", std::process::id()));
+    let out = dir.to_string_lossy().into_owned();
+    let (code, stdout, err) = experiment(&[
+        "--quick",
+        "--sweep",
+        "--speeds",
+        "2",
+        "--law",
+        "both",
+        "--thickness",
+        "0.5",
+        "--quiet",
+        "--out",
+        &out,
+    ]);
+    assert_eq!(code, Some(0), "{stdout} {err}");
+    let mut lines = stdout.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or_default()
+        .split_whitespace()
+        .collect();
+    assert_eq!(
+        header.get(4..9),
+        Some(&["controlled", "in", "window", "settled", "in"][..])
+    );
+    let row: Vec<&str> = lines
+        .next()
+        .unwrap_or_default()
+        .split_whitespace()
+        .collect();
+    assert_eq!(row.first(), Some(&"0.500"), "{stdout}");
+    assert_eq!(row.get(1), Some(&"none"), "{stdout}");
+    for (speed, inside) in [(2, 3), (4, 5)] {
+        let v: f64 = row
+            .get(speed)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(f64::NAN);
+        assert!(v > 0.1 && v < 2.0, "{stdout}");
+        assert_eq!(row.get(inside), Some(&"no"), "{stdout}");
+    }
+    let csv = std::fs::read_to_string(dir.join("windows.csv"))
+        .unwrap_or_else(|e| panic!("windows.csv: {e}"));
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    assert!(dir.join("windows.png").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}
