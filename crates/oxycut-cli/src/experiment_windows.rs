@@ -213,13 +213,16 @@ fn plot_windows(
         .axis_desc_style(("sans-serif", 17))
         .draw()?;
     for (k, &d) in thicknesses.iter().enumerate() {
-        const COLORS: [RGBColor; 6] = [
+        // Eight, for the paper's three plates and the five unseen ones.
+        const COLORS: [RGBColor; 8] = [
             RGBColor(200, 30, 30),
             RGBColor(20, 130, 40),
             RGBColor(30, 60, 200),
             RGBColor(220, 120, 0),
             RGBColor(130, 40, 160),
             RGBColor(0, 140, 150),
+            RGBColor(120, 120, 120),
+            RGBColor(140, 90, 40),
         ];
         let color = COLORS.get(k % COLORS.len()).copied().unwrap_or(BLACK);
         let curve: Vec<(f64, f64)> = points
