@@ -254,23 +254,30 @@ fn the_thick_plate_has_a_window_of_good_speeds() {
     );
 }
 
-/// Plates the experiment does not use (issue 14, item 5), quick variant: under the settled law
-/// (issue 15) with the same parameters, 3/16, 5/16, 7/16, 5/8 and 3/4 in are each cut (≥ 0.98),
-/// the mean speed falls with thickness, and each plate's mean speed is inside its window: a
-/// constant cut at it succeeds too. (The paper's law overshoots on the preheated start of the
-/// two thickest and stops to re-heat, which re-seals: SIM_STATUS.md, session 9.)
+/// Plates the experiment does not use (issue 14, item 5), quick variant, seeds 1–5: under the
+/// settled law (issue 15) with the same parameters, 3/16, 5/16, 7/16, 5/8 and 3/4 in are each
+/// cut (≥ 0.98), the mean speed falls with thickness, and (seed 1) each plate's mean speed is
+/// inside its window: a constant cut at it succeeds too. (The paper's law overshoots on the
+/// preheated start of the two thickest and stops to re-heat, which re-seals: SIM_STATUS.md,
+/// session 9.)
 #[test]
 fn plates_the_experiment_does_not_use_are_cut_at_a_speed_falling_with_thickness() {
     const UNSEEN_IN: [f64; 5] = [0.1875, 0.3125, 0.4375, 0.625, 0.75];
     let params = ExperimentParams::quick();
-    let jobs: Vec<(u64, f64, Mode)> = UNSEEN_IN.iter().map(|&d| (1, d, Mode::Settled)).collect();
-    let settled = run_jobs(&jobs, &params);
+    let jobs: Vec<(u64, f64, Mode)> = (1..=5)
+        .flat_map(|seed| UNSEEN_IN.iter().map(move |&d| (seed, d, Mode::Settled)))
+        .collect();
+    let done = run_jobs(&jobs, &params);
+    assert_eq!(done.len(), jobs.len());
+    for (seed, settled) in (1..=5).zip(done.chunks(UNSEEN_IN.len())) {
+        assert_controlled_pattern(settled, &format!("unseen plates, settled law, seed {seed}"));
+    }
+    let settled = done.get(..UNSEEN_IN.len()).unwrap_or_default();
     assert_eq!(settled.len(), UNSEEN_IN.len());
-    assert_controlled_pattern(&settled, "unseen plates, settled law");
     let constant: Vec<f64> = std::thread::scope(|s| {
         let cuts: Vec<_> = UNSEEN_IN
             .iter()
-            .zip(&settled)
+            .zip(settled)
             .map(|(&d, run)| {
                 let v = run.mean_speed;
                 s.spawn(move || {
@@ -285,7 +292,7 @@ fn plates_the_experiment_does_not_use_are_cut_at_a_speed_falling_with_thickness(
             .map(|c| c.join().unwrap_or_else(|_| panic!("a cut panicked")))
             .collect()
     });
-    for ((d, run), ratio) in UNSEEN_IN.iter().zip(&settled).zip(&constant) {
+    for ((d, run), ratio) in UNSEEN_IN.iter().zip(settled).zip(&constant) {
         assert!(
             *ratio >= 0.98,
             "{d} in at a constant {:.3} cm/s: {ratio}",
