@@ -73,6 +73,16 @@ impl Args {
     pub fn seeds(&self) -> &[u64] {
         &self.seeds
     }
+
+    /// The controlled runs' modes of `--law`: [`Mode::Controlled`] (the paper's law),
+    /// [`Mode::Settled`], or both.
+    pub fn controlled_modes(&self) -> &'static [Mode] {
+        match self.law.as_str() {
+            "both" => &[Mode::Controlled, Mode::Settled],
+            "settled" => &[Mode::Settled],
+            _ => &[Mode::Controlled],
+        }
+    }
 }
 
 /// Reruns the paper's cutting experiment on the simulator.
@@ -88,8 +98,14 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// The control law of the controlled runs: `paper` (§6 C) or `settled` (issue 15), or
-    /// `both` (the controlled runs of each law; the settled ones named `settled`).
-    #[arg(long, default_value = "paper", value_parser = ["paper", "settled", "both"])]
+    /// `both` (the controlled runs of each law; the settled ones named `settled`). Also the
+    /// sweep's controlled runs; the sensitivity report runs the paper's.
+    #[arg(
+        long,
+        default_value = "paper",
+        value_parser = ["paper", "settled", "both"],
+        conflicts_with = "sensitivity"
+    )]
     law: String,
     /// Camera frame rate, frames/s (the simulator's default: 30).
     #[arg(long)]
@@ -234,12 +250,13 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
         args.thickness.clone()
     };
     if args.sweep {
-        let laws: &[Mode] = match args.law.as_str() {
-            "both" => &[Mode::Controlled, Mode::Settled],
-            "settled" => &[Mode::Settled],
-            _ => &[Mode::Controlled],
-        };
-        return crate::experiment_windows::sweep(args, &params, &thicknesses, laws, progress);
+        return crate::experiment_windows::sweep(
+            args,
+            &params,
+            &thicknesses,
+            args.controlled_modes(),
+            progress,
+        );
     }
     if args.sensitivity {
         return crate::experiment_windows::sensitivity(args, &params, progress);
@@ -247,14 +264,16 @@ pub fn main(args: &Args, progress: progress::Mode) -> Result<(), Box<dyn Error>>
     let start = Instant::now();
     // The settled law's runs are named `settled` (summary rows, telemetry files, plots), so a
     // table never shows one law's numbers under the other's name.
-    let modes: &[Mode] = match (args.law.as_str(), args.only_controlled) {
-        ("both", false) => &[Mode::Slow, Mode::Fast, Mode::Controlled, Mode::Settled],
-        ("both", true) => &[Mode::Controlled, Mode::Settled],
-        ("settled", false) => &[Mode::Slow, Mode::Fast, Mode::Settled],
-        ("settled", true) => &[Mode::Settled],
-        (_, false) => &Mode::ALL,
-        (_, true) => &[Mode::Controlled],
+    let fixed: &[Mode] = if args.only_controlled {
+        &[]
+    } else {
+        &[Mode::Slow, Mode::Fast]
     };
+    let modes: Vec<Mode> = fixed
+        .iter()
+        .chain(args.controlled_modes())
+        .copied()
+        .collect();
     // One preheat per plate, shared by its modes (they are the same run until control
     // begins): each mode continues a copy of it, with the results of its own run.
     let runs = progress::Runs::new(progress);

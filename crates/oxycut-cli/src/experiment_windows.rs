@@ -50,6 +50,15 @@ pub fn sweep_speeds(n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// One run of a plate's sweep.
+#[derive(Clone, Copy)]
+enum Job {
+    /// A constant speed, m/s.
+    Speed(f64),
+    /// A controlled run under this law's mode.
+    Law(Mode),
+}
+
 /// One sweep point: a constant `speed` (m/s), or a controlled run (`speed` 0, `law` its mode).
 struct Point {
     thickness_in: f64,
@@ -58,7 +67,9 @@ struct Point {
     summary: RunSummary,
 }
 
-/// Runs `--sweep`.
+/// Runs `--sweep`: the constant speeds on each of `thicknesses`, and one controlled run per
+/// plate under each mode of `laws` ([`Mode::Controlled`] for the paper's law,
+/// [`Mode::Settled`]).
 ///
 /// # Errors
 /// When a run fails or an output cannot be written.
@@ -83,31 +94,30 @@ pub fn sweep(
         .par_iter()
         .map(|&d| {
             let plate = preheat(d, params).map_err(|e| e.to_string())?;
-            let jobs: Vec<Result<f64, Mode>> = speeds
+            let jobs: Vec<Job> = speeds
                 .iter()
-                .copied()
-                .map(Ok)
-                .chain(laws.iter().copied().map(Err))
+                .map(|&v| Job::Speed(v))
+                .chain(laws.iter().map(|&law| Job::Law(law)))
                 .collect();
             jobs.par_iter()
                 .map(|&job| {
                     let r = match job {
-                        Ok(v) => plate.run_open_loop(OpenLoop::step(v)),
-                        Err(law) => plate.run(law, &mut |_| {}),
+                        Job::Speed(v) => plate.run_open_loop(OpenLoop::step(v)),
+                        Job::Law(law) => plate.run(law, &mut |_| {}),
                     }
                     .map_err(|e| e.to_string())?;
+                    let (speed, law, what) = match job {
+                        Job::Speed(v) => (v, None, format!("{:.3} cm/s", 100.0 * v)),
+                        Job::Law(law) => (0.0, Some(law), law.name().to_string()),
+                    };
                     runs.line(&format!(
-                        "sweep {d:5.3} in at {}: success {:.2}",
-                        match job {
-                            Ok(v) => format!("{:.3} cm/s", 100.0 * v),
-                            Err(law) => law.name().to_string(),
-                        },
+                        "sweep {d:5.3} in at {what}: success {:.2}",
                         r.summary.success_ratio
                     ));
                     Ok(Point {
                         thickness_in: d,
-                        speed: job.unwrap_or(0.0),
-                        law: job.err(),
+                        speed,
+                        law,
                         summary: r.summary,
                     })
                 })
@@ -204,7 +214,7 @@ fn plot_windows(
         .build_cartesian_2d((0.09f64..4.5f64).log_scale(), 0.0f64..1.05f64)?;
     chart
         .configure_mesh()
-        .x_desc("torch speed [cm/s] (log scale)")
+        .x_desc("torch speed [cm/s] (log scale); vertical lines: controlled mean speed, dashed the paper's law, dotted the settled law")
         .y_desc("cut success ratio")
         .x_labels(8)
         .x_label_formatter(&|v| format!("{v:.1}"))

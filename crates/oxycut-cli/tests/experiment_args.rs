@@ -29,6 +29,7 @@ fn bad_thicknesses_and_sweep_sizes_are_refused_before_any_run() {
         &["--only-controlled", "--sweep"],
         &["--only-controlled", "--sensitivity"],
         &["--law", "relay"],
+        &["--law", "settled", "--sensitivity"],
         &["--surface", "skin"],
         &["--scale", "heat_share"],
         &["--scale", "no_such_constant=1.1"],
@@ -120,7 +121,8 @@ fn both_laws_write_the_steadiness_columns_and_both_figures() {
 
 /// Issue 14, item 5: `--sweep --law both` marks each law's controlled run against the window
 /// (one column pair per law), and `windows.csv` holds the constant speeds only. Quick path, one
-/// plate, the two end speeds (0.1 and 4 cm/s: both fail on the 0.5 in plate, so no window).
+/// plate, the two end speeds (0.1 and 4 cm/s: both cut the 0.25 in plate, so its window is
+/// 0.10–4.00 and each law's speed is inside it).
 #[test]
 fn the_sweep_marks_each_laws_controlled_speed() {
     let dir = std::env::temp_dir().join(format!("oxycut-sweep-laws-{}", std::process::id()));
@@ -133,7 +135,7 @@ fn the_sweep_marks_each_laws_controlled_speed() {
         "--law",
         "both",
         "--thickness",
-        "0.5",
+        "0.25",
         "--quiet",
         "--out",
         &out,
@@ -146,23 +148,23 @@ fn the_sweep_marks_each_laws_controlled_speed() {
         .split_whitespace()
         .collect();
     assert_eq!(
-        header.get(4..9),
-        Some(&["controlled", "in", "window", "settled", "in"][..])
+        header.get(4..10),
+        Some(&["controlled", "in", "window", "settled", "in", "window"][..])
     );
     let row: Vec<&str> = lines
         .next()
         .unwrap_or_default()
         .split_whitespace()
         .collect();
-    assert_eq!(row.first(), Some(&"0.500"), "{stdout}");
-    assert_eq!(row.get(1), Some(&"none"), "{stdout}");
+    assert_eq!(row.first(), Some(&"0.250"), "{stdout}");
+    assert_eq!(row.get(1), Some(&"0.10–4.00"), "{stdout}");
     for (speed, inside) in [(2, 3), (4, 5)] {
         let v: f64 = row
             .get(speed)
             .and_then(|v| v.parse().ok())
             .unwrap_or(f64::NAN);
         assert!(v > 0.1 && v < 2.0, "{stdout}");
-        assert_eq!(row.get(inside), Some(&"no"), "{stdout}");
+        assert_eq!(row.get(inside), Some(&"yes"), "{stdout}");
     }
     let csv = std::fs::read_to_string(dir.join("windows.csv"))
         .unwrap_or_else(|e| panic!("windows.csv: {e}"));

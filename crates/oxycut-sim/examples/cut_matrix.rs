@@ -6,21 +6,31 @@
 //!     quick=1 layers=0 surface=half oxygen_flow=2.5 physical_runoff=1 heat_share=0.77
 //! ```
 //!
-//! `v`: speeds in m/s, `c` for vision control (the paper's law), `S` for the settled law. Grid: `cell` (mm), `layers`,
-//! `layer_mm`, `surface` (`centre`/`half`); kerf constants by their field names; `flame_power`,
-//! `blue_cutoff`, `seed`, `burn_spread`, `quick`; the preheat monitor's `hold` (s) and
+//! `v`: speeds in m/s, `c` for vision control (the paper's law), `S` for the settled law. Grid:
+//! `cell` (mm), `layers`, `layer_mm`, `surface` (`centre`/`half`); kerf constants by their
+//! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
+//! `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
 //! neither).
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// One run of the matrix.
+#[derive(Clone, Copy)]
+enum Run {
+    /// A constant speed, m/s.
+    Speed(f64),
+    /// Vision control under this mode's law.
+    Law(Mode),
+}
 use std::time::Instant;
 
 fn main() {
     let mut p = ExperimentParams::default();
     let mut profile = false;
-    let (mut plates, mut speeds) = (vec![0.25, 0.375, 0.5], vec![None]);
+    let (mut plates, mut speeds) = (vec![0.25, 0.375, 0.5], vec![Run::Law(Mode::Controlled)]);
     let list = |v: &str| -> Vec<f64> { v.split(',').filter_map(|x| x.parse().ok()).collect() };
     for arg in std::env::args().skip(1) {
         let Some((k, v)) = arg.split_once('=') else {
@@ -34,7 +44,14 @@ fn main() {
             "v" => {
                 speeds = v
                     .split(',')
-                    .map(|s| if s == "S" { Some(-1.0) } else { s.parse().ok() })
+                    .map(|s| match s {
+                        "c" => Run::Law(Mode::Controlled),
+                        "S" => Run::Law(Mode::Settled),
+                        _ => match s.parse() {
+                            Ok(v) if v > 0.0 => Run::Speed(v),
+                            _ => panic!("not a speed (m/s), `c` or `S`: {s}"),
+                        },
+                    })
                     .collect()
             }
             "quick" => p.path_length = if x > 0.0 { 0.04 } else { 0.06 },
@@ -79,7 +96,7 @@ fn main() {
             _ => panic!("unknown key {k}"),
         }
     }
-    let jobs: Vec<(f64, Option<f64>)> = plates
+    let jobs: Vec<(f64, Run)> = plates
         .iter()
         .flat_map(|&d| speeds.iter().map(move |&v| (d, v)))
         .collect();
@@ -96,9 +113,8 @@ fn main() {
                             break;
                         };
                         let r = match v {
-                            Some(v) if v < 0.0 => run_cut(d, Mode::Settled, &p),
-                            Some(v) => run_cut_open_loop(d, OpenLoop::step(v), &p),
-                            None => run_cut(d, Mode::Controlled, &p),
+                            Run::Speed(v) => run_cut_open_loop(d, OpenLoop::step(v), &p),
+                            Run::Law(mode) => run_cut(d, mode, &p),
                         };
                         let line = match r {
                             Ok(r) => {
@@ -129,9 +145,9 @@ fn main() {
                                 format!(
                                     "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}   c {:.3} i {:.3} s {:.3}  runoff {:.1} frozen {:.1} mm³ burnt {:.2} g{stations}",
                                     match v {
-                                        None => "ctl".into(),
-                                        Some(v) if v < 0.0 => "settl".into(),
-                                        Some(v) => format!("{:.3}", v * 100.0),
+                                        Run::Law(Mode::Settled) => "settl".into(),
+                                        Run::Law(_) => "ctl".into(),
+                                        Run::Speed(v) => format!("{:.3}", v * 100.0),
                                     },
                                     s.success_ratio, s.sealed_ratio, s.kerf_width * 1e3,
                                     s.mean_speed * 100.0, s.preheat_detected.unwrap_or(f64::NAN),
@@ -139,7 +155,7 @@ fn main() {
                                     r.runoff_volume * 1e9, r.frozen_volume * 1e9, r.burnt_mass * 1e3
                                 )
                             }
-                            Err(e) => format!("{d} {v:?}: {e}"),
+                            Err(e) => format!("{d}: {e}"),
                         };
                         eprintln!("{line}");
                         out.push((idx, line));

@@ -1,4 +1,7 @@
-//! Development probe: frames of a constant-speed cut saved as PNG (every 0.5 s of cutting).
+//! Development probe: frames of a constant-speed cut saved as binary PPM (every half second of
+//! 40 mm of cutting), and the widest open width of the kerf's top layer along the plate. The
+//! set-up is `sim_probe2`'s (the default rig, the oxygen on 1 s after the surface reaches
+//! ignition), not the experiment's readiness monitor: close to its cut, not the same one.
 //!
 //! ```text
 //! cargo run --release -p oxycut-sim --example frame_dump -- THICKNESS_IN SPEED_M_S OUT_DIR
@@ -13,10 +16,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let d: f64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.25);
     let v: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.01);
-    let out = args
-        .get(3)
-        .cloned()
-        .unwrap_or_else(|| "target/frames".into());
+    if !(v > 0.0 && v.is_finite()) {
+        return Err(format!("the speed must be positive, m/s: {v}").into());
+    }
+    let out = args.get(3).cloned().unwrap_or_else(|| "target/frames".into());
     std::fs::create_dir_all(&out)?;
     let mut rig = SimRig::new(SimRigParams {
         plate: PlateParams {
@@ -27,6 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         approach_frames: 0,
         ..SimRigParams::default()
     })?;
+    let fps = rig.params().fps;
     let mut torch = rig.torch();
     let path = CutPath::straight(Point3::origin(), Point3::new(0.06, 0.0, 0.0))?;
     let mut k = 0u32;
@@ -34,16 +38,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rig.next_frame()?;
         k += 1;
     }
-    for _ in 0..30 {
+    for _ in 0..fps.round() as u32 {
         rig.next_frame()?;
     }
     torch.set_oxygen(true)?;
     torch.apply(&path.command(0.0, v))?;
-    for n in 0..(30.0 * 0.04 / v) as u32 {
+    let every = (fps / 2.0).round().max(1.0) as u32;
+    for n in 0..(fps * 0.04 / v) as u32 {
         let Some(frame) = rig.next_frame()? else {
             break;
         };
-        if n % 15 == 0 {
+        if n % every == 0 {
             let img = frame.image.to_rgb_image();
             let mut ppm = format!("P6 {} {} 255\n", img.width(), img.height()).into_bytes();
             ppm.extend_from_slice(img.as_raw());

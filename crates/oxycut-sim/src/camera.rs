@@ -100,10 +100,11 @@ pub struct CameraParams {
     /// The flame's look.
     pub flame: FlameLook,
     /// How far from its walls a slot seen from above still glows like them, m (default 4 mm:
-    /// half the widest top opening the experiment cuts, 7.5 mm on the 3/16 in plate at
-    /// 0.2 cm/s, so that every kerf glows as a cavity of its walls; session 9, SIM_STATUS.md:
-    /// 2 mm left a dark line down the middle of openings wider than 4 mm, 9 cells at chart
-    /// speeds, and the pool's convexity jumped with the kerf's width by one cell). Finite, > 0.
+    /// half the widest top opening measured, 15 cells = 7.5 mm on the 3/16 in plate at
+    /// 0.2 cm/s with `examples/frame_dump.rs`, so that a kerf glows as a cavity of its walls;
+    /// 2 mm left a dark line down the middle of openings of 9 cells, which the thinner plates
+    /// cut at chart speeds, and the pool's convexity jumped with the kerf's width by one cell:
+    /// SIM_STATUS.md, session 9). Rounded to whole cells of the plate, at least one. Finite, > 0.
     pub slot_reach: f64,
 }
 

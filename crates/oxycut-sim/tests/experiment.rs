@@ -28,8 +28,8 @@ fn a_simulated_cut_is_deterministic_and_conditioning_sees_ignition() {
     assert!(s.mean_speed > 0.0 && s.mean_speed <= 0.02);
 }
 
-/// Vision control's part of the paper's pattern (§7), the controlled cuts of the paper's three
-/// plates in order: each succeeds (≥ 0.98), at a speed that falls with thickness.
+/// Vision control's part of the paper's pattern (§7), controlled cuts of plates in order of
+/// thickness: each succeeds (≥ 0.98), at a speed that falls with thickness.
 fn assert_controlled_pattern(controlled: &[RunSummary], what: &str) {
     assert!(
         controlled.iter().all(|c| c.success_ratio >= 0.98),
@@ -74,22 +74,27 @@ fn near_paper(ratio: f64, paper: f64) -> bool {
     (ratio - paper).abs() <= 0.15
 }
 
-/// Runs `jobs` (seed, plate, mode) under `params` with each seed, shared out over two threads
-/// (the machine's two cores); the summaries in the jobs' order.
+/// `run` on each of `jobs`, shared out over two threads (the machine's two cores); the
+/// results in the jobs' order.
+fn on_two_threads<J: Sync, R: Send>(jobs: &[J], run: impl Fn(&J) -> R + Sync) -> Vec<R> {
+    let (left, right) = jobs.split_at(jobs.len() / 2);
+    std::thread::scope(|s| {
+        let other = s.spawn(|| right.iter().map(&run).collect::<Vec<_>>());
+        let mut done: Vec<_> = left.iter().map(&run).collect();
+        done.extend(other.join().unwrap_or_else(|_| panic!("a cut panicked")));
+        done
+    })
+}
+
+/// Runs `jobs` (seed, plate, mode) under `params` with each seed, on two threads; the
+/// summaries in the jobs' order.
 fn run_jobs(jobs: &[(u64, f64, Mode)], params: &ExperimentParams) -> Vec<RunSummary> {
-    let run = |&(seed, d, mode): &(u64, f64, Mode)| {
+    on_two_threads(jobs, |&(seed, d, mode)| {
         let mut p = *params;
         p.rig.seed = seed;
         run_cut(d, mode, &p)
             .unwrap_or_else(|e| panic!("{e}"))
             .summary
-    };
-    let (left, right) = jobs.split_at(jobs.len() / 2);
-    std::thread::scope(|s| {
-        let other = s.spawn(|| right.iter().map(run).collect::<Vec<_>>());
-        let mut done: Vec<_> = left.iter().map(run).collect();
-        done.extend(other.join().unwrap_or_else(|_| panic!("a cut panicked")));
-        done
     })
 }
 
@@ -274,23 +279,16 @@ fn plates_the_experiment_does_not_use_are_cut_at_a_speed_falling_with_thickness(
     }
     let settled = done.get(..UNSEEN_IN.len()).unwrap_or_default();
     assert_eq!(settled.len(), UNSEEN_IN.len());
-    let constant: Vec<f64> = std::thread::scope(|s| {
-        let cuts: Vec<_> = UNSEEN_IN
-            .iter()
-            .zip(settled)
-            .map(|(&d, run)| {
-                let v = run.mean_speed;
-                s.spawn(move || {
-                    run_cut_open_loop(d, OpenLoop::step(v), &params)
-                        .unwrap_or_else(|e| panic!("{e}"))
-                        .summary
-                        .success_ratio
-                })
-            })
-            .collect();
-        cuts.into_iter()
-            .map(|c| c.join().unwrap_or_else(|_| panic!("a cut panicked")))
-            .collect()
+    let at_their_speeds: Vec<(f64, f64)> = UNSEEN_IN
+        .iter()
+        .zip(settled)
+        .map(|(&d, run)| (d, run.mean_speed))
+        .collect();
+    let constant = on_two_threads(&at_their_speeds, |&(d, v)| {
+        run_cut_open_loop(d, OpenLoop::step(v), &params)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .summary
+            .success_ratio
     });
     for ((d, run), ratio) in UNSEEN_IN.iter().zip(settled).zip(&constant) {
         assert!(

@@ -70,7 +70,8 @@ fn every_mode_from_one_preheat_is_its_separate_run() {
     }
     // Slow, fast and controlled differ; the settled law differs from both constant speeds but
     // may match the paper's law here: on a 20 mm path it is still in its approach (it holds
-    // only after ≈2.4 s), which on the thin plate is the paper's ramp up to `v_max`.
+    // only after ≈2.4 s), which on the thin plate is the paper's ramp towards `v_max`. (The
+    // unseen-plates test of `tests/experiment.rs` tells the two laws apart, on 5/8 and 3/4 in.)
     for (i, a) in forked.iter().enumerate() {
         for b in forked.iter().skip(i + 1) {
             if (a.summary.mode, b.summary.mode) != (Mode::Controlled, Mode::Settled) {
