@@ -19,7 +19,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if !(v > 0.0 && v.is_finite()) {
         return Err(format!("the speed must be positive, m/s: {v}").into());
     }
-    let out = args.get(3).cloned().unwrap_or_else(|| "target/frames".into());
+    let out = args
+        .get(3)
+        .cloned()
+        .unwrap_or_else(|| "target/frames".into());
     std::fs::create_dir_all(&out)?;
     let mut rig = SimRig::new(SimRigParams {
         plate: PlateParams {
