@@ -2,6 +2,8 @@
 //! or exactly `len / frame_len` frames of that size, labelled `FILE#k`, at `k / fps`.
 #![no_main]
 
+// Shared with the other targets; this one reads no floats, so `f64_near` is unused here.
+#[allow(dead_code)]
 mod input;
 
 use input::Input;
