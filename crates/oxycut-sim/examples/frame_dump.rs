@@ -6,11 +6,9 @@
 //! ```text
 //! cargo run --release -p oxycut-sim --example frame_dump -- THICKNESS_IN SPEED_M_S OUT_DIR
 //! ```
-use nalgebra::Point3;
 use oxycut::hardware::{Camera, Torch};
-use oxycut::path::CutPath;
-use oxycut_sim::rig::{SimRig, SimRigParams};
-use oxycut_sim::thermal::PlateParams;
+#[path = "common/rig.rs"]
+mod rig;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -24,18 +22,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .cloned()
         .unwrap_or_else(|| "target/frames".into());
     std::fs::create_dir_all(&out)?;
-    let mut rig = SimRig::new(SimRigParams {
-        plate: PlateParams {
-            thickness: d * 0.0254,
-            length: 0.09,
-            ..PlateParams::default()
-        },
-        approach_frames: 0,
-        ..SimRigParams::default()
-    })?;
+    let (mut rig, path) = rig::probe_rig(d)?;
     let fps = rig.params().fps;
     let mut torch = rig.torch();
-    let path = CutPath::straight(Point3::origin(), Point3::new(0.06, 0.0, 0.0))?;
     let mut k = 0u32;
     while rig.ignition_time().is_none() {
         rig.next_frame()?;

@@ -1,27 +1,16 @@
 //! Development probe: a stationary / moving torch, layer by layer.
-use nalgebra::Point3;
 use oxycut::hardware::Torch;
-use oxycut::path::CutPath;
-use oxycut_sim::rig::{SimRig, SimRigParams};
-use oxycut_sim::thermal::PlateParams;
 #[path = "common/probe.rs"]
 mod probe;
+#[path = "common/rig.rs"]
+mod rig;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let d: f64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.25);
     let v: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.01);
-    let mut rig = SimRig::new(SimRigParams {
-        plate: PlateParams {
-            thickness: d * 0.0254,
-            length: 0.09,
-            ..PlateParams::default()
-        },
-        approach_frames: 0,
-        ..SimRigParams::default()
-    })?;
+    let (mut rig, path) = rig::probe_rig(d)?;
     let mut torch = rig.torch();
-    let path = CutPath::straight(Point3::origin(), Point3::new(0.06, 0.0, 0.0))?;
     let mut t = 0.0;
     while rig.ignition_time().is_none() {
         rig.advance(0.1)?;
