@@ -11,7 +11,7 @@
 //! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
 //! `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
-//! neither).
+//! neither) and where its runoff froze, layer by layer from the top.
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
@@ -78,6 +78,7 @@ fn main() {
             "chill_length" => k2.chill_length = x * 1e-3,
             "creep_back" => k2.creep_back = x * 1e-3,
             "bridge_skin" => k2.bridge_skin = x * 1e-3,
+            "freeze_spread" => k2.freeze_spread = x * 1e-3,
             "swept_half_width" => k2.swept_half_width = x * 1e-3,
             "burn_speed" => k2.burn_speed = x,
             "oxygen_flow" => k2.oxygen_flow = x,
@@ -141,7 +142,13 @@ fn main() {
                                         (false, false) => '.',
                                     })
                                     .collect();
-                                let stations = if profile { format!("\n    {stations}") } else { String::new() };
+                                let frozen: Vec<String> =
+                                    r.frozen_by_layer.iter().map(|v| format!("{:.0}", v * 1e9)).collect();
+                                let stations = if profile {
+                                    format!("\n    {stations}\n    frozen by layer [mm³]: {}", frozen.join(" "))
+                                } else {
+                                    String::new()
+                                };
                                 format!(
                                     "{d:6.4} {:>6} success {:.3} sealed {:.3} kerf {:.2} mm  v {:.3} cm/s ready {:.2}   c {:.3} i {:.3} s {:.3}  runoff {:.1} frozen {:.1} mm³ burnt {:.2} g{stations}",
                                     match v {

@@ -215,6 +215,8 @@ pub struct RunResult {
     pub runoff_volume: f64,
     /// Of it, melt that froze in the kerf and was not yet used by a seal, m³.
     pub frozen_volume: f64,
+    /// The same by layer, from the top, m³ (where the runoff froze).
+    pub frozen_by_layer: Vec<f64>,
     /// Steel the jet burnt, kg (with an oxygen supply, at most the supply allows).
     pub burnt_mass: f64,
 }
@@ -590,6 +592,7 @@ fn finish(
         path_columns,
         runoff_volume: rig.kerf().runoff_volume(),
         frozen_volume: rig.kerf().frozen_volume(),
+        frozen_by_layer: rig.kerf().frozen_by_layer(),
         burnt_mass: rig.kerf().burnt_mass(),
     })
 }

@@ -109,6 +109,14 @@ pub struct KerfParams {
     /// *calibrated*: with one cell, isolated stations seal every other one and so does the
     /// start of the 0.5 in controlled cut).
     pub bridge_skin: f64,
+    /// How far along the kerf frozen runoff spreads either side of where it lands, m
+    /// (triangular weights; default 1 mm: ¼, ½, ¼ over three stations on the default grid,
+    /// the calibrated model). The seal compares the frozen melt of a station with the skin its
+    /// gap needs, so this length sets how much of the runoff's station-to-station scatter
+    /// reaches the seal: in session 10's grid-consistent configuration the slow 0.5 in cut
+    /// seals every other station at 1 mm and in one stretch at 3 mm (SIM_STATUS.md). Finite,
+    /// > 0.
+    pub freeze_spread: f64,
     /// Cutting-oxygen flow, normal m³/h (default 0: unlimited, the calibrated model). When
     /// positive, the jet can oxidise at most `oxygen_use · ρ_O2 · flow / s_O` kg of iron per
     /// second (`s_O` = 0.287 kg O per kg Fe for FeO), taken from the top of the kerf down: the
@@ -156,6 +164,7 @@ impl Default for KerfParams {
             chill_length: 12e-3,
             creep_back: 4e-3,
             bridge_skin: 1.0e-3,
+            freeze_spread: 1.0e-3,
             oxygen_flow: 0.0,
             oxygen_use: 0.7,
             physical_runoff: false,
@@ -185,6 +194,7 @@ impl KerfParams {
         positive("chill_length", self.chill_length)?;
         non_negative("creep_back", self.creep_back)?;
         positive("bridge_skin", self.bridge_skin)?;
+        positive("freeze_spread", self.freeze_spread)?;
         non_negative("oxygen_flow", self.oxygen_flow)?;
         unit_interval("oxygen_use", self.oxygen_use)?;
         non_negative("slag_temperature", self.slag_temperature)?;
@@ -207,10 +217,6 @@ pub struct Jet {
 const OXYGEN_PER_IRON: f64 = 0.287;
 /// Density of oxygen at 0 °C and 1 atm, kg/m³ (normal cubic metres).
 const OXYGEN_DENSITY: f64 = 1.429;
-
-/// How far along the kerf frozen runoff spreads either side of where it lands, m (1 mm: two
-/// stations on the default grid, the calibrated model's ¼, ½, ¼).
-const FREEZE_SPREAD: f64 = 1.0e-3;
 
 const SOLID: u8 = 0;
 const SEALED: u8 = 2;
@@ -238,6 +244,8 @@ pub struct Kerf {
     burnt: Vec<f64>,
     /// Frozen runoff collected per layer and station (`iz·nx + ix`), m³.
     frozen: Vec<f64>,
+    /// `nz`, the plate's layers (the rows of `frozen`).
+    layers: usize,
     /// Wall cells that melted and ran off so far (whole cells opened by runoff).
     runoff_cells: u64,
     /// Melt that ran off so far, m³ (whole cells and, with `physical_runoff`, molten layers).
@@ -337,6 +345,7 @@ impl Kerf {
             state: vec![SOLID; n],
             burnt: vec![0.0; n],
             frozen: vec![0.0; nx * nz],
+            layers: nz,
             runoff_cells: 0,
             runoff_volume: 0.0,
             reaction_heat: 0.0,
@@ -385,6 +394,16 @@ impl Kerf {
     /// Frozen runoff collected and not yet used by a seal, m³.
     pub fn frozen_volume(&self) -> f64 {
         self.frozen.iter().sum()
+    }
+
+    /// [`frozen_volume`](Self::frozen_volume) by layer, from the top, m³: where the runoff
+    /// froze (a probe of the seal's grid dependence, SIM_STATUS.md session 10).
+    pub fn frozen_by_layer(&self) -> Vec<f64> {
+        let nx = self.frozen.len() / self.layers.max(1);
+        self.frozen
+            .chunks(nx.max(1))
+            .map(|layer| layer.iter().sum())
+            .collect()
     }
 
     /// Whether cell `i` is frozen melt re-sealing the kerf.
@@ -797,7 +816,7 @@ impl Kerf {
     }
 
     /// Frozen runoff collects in layer `iz` around station `ix`, spread along the kerf over
-    /// `FREEZE_SPREAD` either side (triangular weights; ¼, ½, ¼ over three stations on the
+    /// `freeze_spread` either side (triangular weights; ¼, ½, ¼ over three stations on the
     /// default grid); where the frozen melt of a depth window at least `bridge_skin` deep
     /// (`⌈bridge_skin/dz⌉` layers, one on the default grid) amounts to a skin `bridge_skin`
     /// thick across the window's mean open gap around the middle row, the gap there is
@@ -807,8 +826,8 @@ impl Kerf {
         let (h, dz) = (plate.params().cell, plate.dz());
         let c = plate.center_row();
         let t = plate.tables().temperature(e);
-        // Triangular weights falling to zero at FREEZE_SPREAD: 1, ½ (× ½) on the default grid.
-        let span = (FREEZE_SPREAD / h).round().max(1.0);
+        // Triangular weights falling to zero at `freeze_spread`: 1, ½ (× ½) on the default grid.
+        let span = (self.params.freeze_spread / h).round().max(1.0);
         let reach = span as usize - 1;
         let weight = |k: usize| 1.0 - k as f64 / span;
         let total: f64 = weight(0) + 2.0 * (1..=reach).map(weight).sum::<f64>();
@@ -1231,6 +1250,50 @@ mod tests {
                 assert!(plate.index(ix, iy, iz).is_some_and(|i| !plate.is_open(i)));
             }
         }
+        Ok(())
+    }
+
+    #[test]
+    fn frozen_melt_spreads_along_the_kerf_over_the_freeze_spread() -> Result<(), SimError> {
+        // One parcel on 0.5 mm stations: weights falling to zero at the spread, so 1 mm gives
+        // ¼, ½, ¼, and 3 mm reaches five stations either side (1 − k/6, over 6): the same
+        // volume, in its own layer.
+        let spread = |freeze_spread: f64| -> Result<(Vec<f64>, Vec<f64>), SimError> {
+            let mut plate = kerf_plate(4, 0.0127, |_, _| 800.0)?;
+            let params = KerfParams {
+                freeze_spread,
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            let (nx, ix) = (plate.dims().0, plate.dims().0 / 2);
+            let e = plate.tables().enthalpy(1300.0);
+            kerf.deposit(&mut plate, ix, 2, e, 1.0);
+            let stations = kerf.frozen.get(2 * nx + ix - 4..=2 * nx + ix + 4);
+            Ok((
+                stations.unwrap_or_default().to_vec(),
+                kerf.frozen_by_layer(),
+            ))
+        };
+        let parcel = 0.5e-3 * 0.5e-3 * 0.0127 / 4.0;
+        let (narrow, by_layer) = spread(1e-3)?;
+        let (wide, wide_by_layer) = spread(3e-3)?;
+        let expect = |w: &[f64]| w.iter().map(|x| x * parcel).collect::<Vec<f64>>();
+        let near = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15);
+        assert!(near(
+            &narrow,
+            &expect(&[0., 0., 0., 0.25, 0.5, 0.25, 0., 0., 0.])
+        ));
+        let w = [2., 3., 4., 5., 6., 5., 4., 3., 2.].map(|k| k / 36.0);
+        assert!(near(&wide, &expect(&w)), "{wide:?}");
+        for layers in [by_layer, wide_by_layer] {
+            assert_eq!(layers.len(), 4);
+            assert!(near(&layers, &[0.0, 0.0, parcel, 0.0]), "{layers:?}");
+        }
+        let bad = KerfParams {
+            freeze_spread: 0.0,
+            ..KerfParams::default()
+        };
+        assert!(bad.validate().is_err());
         Ok(())
     }
 
