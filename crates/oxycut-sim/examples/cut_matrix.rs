@@ -11,7 +11,7 @@
 //! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
 //! `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
-//! neither) and where its runoff froze, layer by layer from the top.
+//! neither), where its runoff froze, layer by layer from the top, and which faces it left.
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
@@ -144,8 +144,16 @@ fn main() {
                                     .collect();
                                 let frozen: Vec<String> =
                                     r.frozen_by_layer.iter().map(|v| format!("{:.0}", v * 1e9)).collect();
+                                let f = r.runoff_faces;
                                 let stations = if profile {
-                                    format!("\n    {stations}\n    frozen by layer [mm³]: {}", frozen.join(" "))
+                                    format!(
+                                        "\n    {stations}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³",
+                                        frozen.join(" "),
+                                        f.front * 1e9,
+                                        f.walls * 1e9,
+                                        f.floor * 1e9,
+                                        f.start * 1e9
+                                    )
                                 } else {
                                     String::new()
                                 };

@@ -213,6 +213,8 @@ pub struct RunResult {
     /// Melt that ran off the kerf walls, m³ (issue 14: the same on every grid when the
     /// runoff is physical).
     pub runoff_volume: f64,
+    /// The same by the face it left through.
+    pub runoff_faces: crate::kerf::RunoffFaces,
     /// Of it, melt that froze in the kerf and was not yet used by a seal, m³.
     pub frozen_volume: f64,
     /// The same by layer, from the top, m³ (where the runoff froze).
@@ -591,6 +593,7 @@ fn finish(
         grid: (nx, ny),
         path_columns,
         runoff_volume: rig.kerf().runoff_volume(),
+        runoff_faces: rig.kerf().runoff_faces(),
         frozen_volume: rig.kerf().frozen_volume(),
         frozen_by_layer: rig.kerf().frozen_by_layer(),
         burnt_mass: rig.kerf().burnt_mass(),

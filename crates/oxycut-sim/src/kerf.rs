@@ -250,6 +250,8 @@ pub struct Kerf {
     runoff_cells: u64,
     /// Melt that ran off so far, m³ (whole cells and, with `physical_runoff`, molten layers).
     runoff_volume: f64,
+    /// The same by face.
+    runoff_faces: RunoffFaces,
     /// Reaction heat released into the steel so far, J.
     reaction_heat: f64,
     /// The plate's cell size, m (the drag band's share of each column).
@@ -260,6 +262,28 @@ pub struct Kerf {
     slag_heat: f64,
     /// Scratch: the cells burning this step (with an oxygen supply).
     front: Vec<Burning>,
+}
+
+/// Melt that ran off the kerf, m³, by the face of the cell it left through (the first open
+/// neighbour found, in this order): the cut's front, the kerf's start, the kerf's walls, a
+/// floor (SIM_STATUS.md, session 10: at 0.2 cm/s most of it comes from the front).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunoffFaces {
+    /// From a cell with the kerf behind it (−x): the cut's front, ahead of the stream's reach.
+    pub front: f64,
+    /// From a cell with the kerf ahead of it (+x): the kerf's start.
+    pub start: f64,
+    /// From a cell with the kerf beside it (±y): the kerf's walls.
+    pub walls: f64,
+    /// From a cell with the kerf above it: the floor of a notch not yet through.
+    pub floor: f64,
+}
+
+impl RunoffFaces {
+    /// All of it, m³ (equals [`Kerf::runoff_volume`]).
+    pub fn total(&self) -> f64 {
+        self.front + self.start + self.walls + self.floor
+    }
 }
 
 /// One station along the path.
@@ -348,6 +372,7 @@ impl Kerf {
             layers: nz,
             runoff_cells: 0,
             runoff_volume: 0.0,
+            runoff_faces: RunoffFaces::default(),
             reaction_heat: 0.0,
             burnt_mass: 0.0,
             slag_heat: 0.0,
@@ -370,6 +395,11 @@ impl Kerf {
     /// [`KerfParams::physical_runoff`], the molten layers of walls whose face melted.
     pub fn runoff_volume(&self) -> f64 {
         self.runoff_volume
+    }
+
+    /// [`runoff_volume`](Self::runoff_volume) by the face it left through.
+    pub fn runoff_faces(&self) -> RunoffFaces {
+        self.runoff_faces
     }
 
     /// Reaction heat released into the steel so far, J.
@@ -680,9 +710,10 @@ impl Kerf {
                     let above = iz.checked_sub(1).and_then(|z| plate.index(ix, iy, z));
                     let below = plate.index(ix, iy, iz + 1);
                     let faces = [(x1, x0), (x0, x1), (y1, y0), (y0, y1), (above, below)];
-                    let Some(&(_, opposite)) = faces
+                    let Some((face, &(_, opposite))) = faces
                         .iter()
-                        .find(|(open, ..)| open.is_some_and(|j| plate.is_open(j)))
+                        .enumerate()
+                        .find(|(_, (open, ..))| open.is_some_and(|j| plate.is_open(j)))
                     else {
                         continue;
                     };
@@ -697,7 +728,15 @@ impl Kerf {
                         continue;
                     };
                     let mut e = e_melt;
-                    self.runoff_volume += fraction * h * h * dz;
+                    let volume = fraction * h * h * dz;
+                    self.runoff_volume += volume;
+                    let by_face = &mut self.runoff_faces;
+                    match face {
+                        0 => by_face.start += volume,
+                        1 => by_face.front += volume,
+                        2 | 3 => by_face.walls += volume,
+                        _ => by_face.floor += volume,
+                    }
                     let toward_middle = iy.cmp(&plate.center_row());
                     // It creeps back along the kerf, behind the torch, as it runs down.
                     let Some(sx) = ix.checked_sub((p.creep_back / h).round() as usize) else {
@@ -1355,6 +1394,12 @@ mod tests {
             kerf.runoff_volume()
         );
         assert_eq!(kerf.runoff_cells(), 0, "the walls stay");
+        let faces = kerf.runoff_faces();
+        assert!(
+            (faces.walls - expected).abs() < 1e-9 * expected,
+            "{faces:?}"
+        );
+        assert_eq!((faces.front, faces.start, faces.floor), (0.0, 0.0, 0.0));
         let i = plate.index(nx / 2, plate.center_row() + 2, 0).unwrap_or(0);
         assert!(!plate.is_open(i));
         assert!((kerf.burnt.get(i).copied().unwrap_or(0.0) - 0.25).abs() < 1e-12);
@@ -1370,6 +1415,38 @@ mod tests {
         };
         kerf.step(&mut plate, 1e-3, &jet)?;
         assert!((kerf.runoff_volume() - expected).abs() < 1e-9 * expected);
+        Ok(())
+    }
+
+    #[test]
+    fn melt_at_the_cuts_front_is_counted_apart_from_the_walls() -> Result<(), SimError> {
+        // A kerf ending mid-plate: the molten top cell just ahead of its end has the kerf
+        // behind it, so its melt leaves through the cut's front; a molten wall cell beside
+        // the kerf leaves through the walls.
+        let mut plate = kerf_plate(4, 0.0127, |_, _| 800.0)?;
+        let (nx, c) = (plate.dims().0, plate.center_row());
+        let end = nx / 2;
+        for ix in end..nx {
+            for iy in c - 1..=c + 1 {
+                for iz in 0..4 {
+                    if let Some(i) = plate.index(ix, iy, iz) {
+                        plate.set_open(i, false, Some(800.0));
+                    }
+                }
+            }
+        }
+        let (front, wall) = (plate.index(end, c, 0), plate.index(end - 4, c + 2, 0));
+        for i in [front, wall].into_iter().flatten() {
+            plate.set_open(i, false, Some(1510.0));
+        }
+        let kerf = melt_runs_off(KerfParams::default(), &mut plate)?;
+        let (h, dz) = (plate.params().cell, plate.dz());
+        let faces = kerf.runoff_faces();
+        let cell = h * h * dz;
+        assert!((faces.front - cell).abs() < 1e-12 * cell, "{faces:?}");
+        assert!((faces.walls - cell).abs() < 1e-12 * cell, "{faces:?}");
+        assert_eq!((faces.start, faces.floor), (0.0, 0.0));
+        assert!((faces.total() - kerf.runoff_volume()).abs() < 1e-12 * cell);
         Ok(())
     }
 
