@@ -264,9 +264,9 @@ pub struct Kerf {
     front: Vec<Burning>,
 }
 
-/// Melt that ran off the kerf, m³, by the face of the cell it left through (the first open
-/// neighbour found, in this order): the cut's front, the kerf's start, the kerf's walls, a
-/// floor (SIM_STATUS.md, session 10: at 0.2 cm/s most of it comes from the front).
+/// Melt that ran off the kerf, m³, by the face of the cell it left through: the first of its
+/// neighbours ahead (+x), behind (−x), beside (±y) and above that is open (SIM_STATUS.md,
+/// session 10: at 0.2 cm/s most of it comes from the cut's front).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RunoffFaces {
     /// From a cell with the kerf behind it (−x): the cut's front, ahead of the stream's reach.
@@ -1309,7 +1309,7 @@ mod tests {
             kerf.deposit(&mut plate, ix, 2, e, 1.0);
             let stations = kerf.frozen.get(2 * nx + ix - 4..=2 * nx + ix + 4);
             Ok((
-                stations.unwrap_or_default().to_vec(),
+                stations.map(<[f64]>::to_vec).unwrap_or_default(),
                 kerf.frozen_by_layer(),
             ))
         };
@@ -1317,7 +1317,9 @@ mod tests {
         let (narrow, by_layer) = spread(1e-3)?;
         let (wide, wide_by_layer) = spread(3e-3)?;
         let expect = |w: &[f64]| w.iter().map(|x| x * parcel).collect::<Vec<f64>>();
-        let near = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15);
+        let near = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15)
+        };
         assert!(near(
             &narrow,
             &expect(&[0., 0., 0., 0.25, 0.5, 0.25, 0., 0., 0.])
