@@ -20,7 +20,8 @@
 //! each mode continues a copy of it, with exactly the results of its own run. Writes
 //! `DIR/summary.csv` (header `oxycut_sim::experiment::SUMMARY_HEADER`: `thickness_in,mode,success_ratio,mean_speed,
 //! cut_time,preheat_detected,ignition_reached,settle_time,speed_cv,a_saturated,kerf_width_cv,
-//! speed_cv_2s,a_saturated_2s,kerf_width_cv_2s`; SI units, times on the session clock) and
+//! speed_cv_2s,a_saturated_2s,kerf_width_cv_2s,kerf_width,sealed_ratio,burn_speed`; SI units,
+//! times on the session clock; `burn_speed` is the run's seed-drawn burn rate) and
 //! `DIR/<mode>_<thickness_in>.csv`, the telemetry of each run (the `replay` header).
 //! Default DIR: `target/cut_experiment`.
 //!

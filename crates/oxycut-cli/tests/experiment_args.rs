@@ -94,14 +94,26 @@ fn both_laws_write_the_steadiness_columns_and_both_figures() {
         Some(
             "thickness_in,mode,success_ratio,mean_speed,cut_time,preheat_detected,\
              ignition_reached,settle_time,speed_cv,a_saturated,kerf_width_cv,speed_cv_2s,\
-             a_saturated_2s,kerf_width_cv_2s"
+             a_saturated_2s,kerf_width_cv_2s,kerf_width,sealed_ratio,burn_speed"
         )
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     let modes: Vec<&str> = rows.iter().filter_map(|r| r.get(1).copied()).collect();
     assert_eq!(modes, ["controlled", "settled"]);
     for r in &rows {
-        assert_eq!(r.len(), 14, "{r:?}");
+        assert_eq!(r.len(), 17, "{r:?}");
+        // The burn rate the run drew: the nominal 0.31 m/s within ±1.5 % × 2√3.
+        let u: f64 = r[16].parse().unwrap_or(f64::NAN);
+        assert!(
+            (u / 0.31 - 1.0).abs() <= 0.015 * 2.0 * 3f64.sqrt() + 1e-9,
+            "{r:?}"
+        );
+        let (width, sealed): (f64, f64) =
+            (r[14].parse().unwrap_or(-1.0), r[15].parse().unwrap_or(-1.0));
+        assert!(
+            width > 0.0 && width < 0.01 && (0.0..=1.0).contains(&sealed),
+            "{r:?}"
+        );
         // The _2s measures are always there, finite, and in range.
         for j in 11..13 {
             let v: f64 = r[j].parse().unwrap_or(f64::NAN);

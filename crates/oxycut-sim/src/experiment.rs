@@ -32,7 +32,8 @@ pub const THICKNESSES_IN: [f64; 3] = [0.25, 0.375, 0.5];
 /// The header of `summary.csv`.
 pub const SUMMARY_HEADER: &str =
     "thickness_in,mode,success_ratio,mean_speed,cut_time,preheat_detected,ignition_reached,\
-settle_time,speed_cv,a_saturated,kerf_width_cv,speed_cv_2s,a_saturated_2s,kerf_width_cv_2s";
+settle_time,speed_cv,a_saturated,kerf_width_cv,speed_cv_2s,a_saturated_2s,kerf_width_cv_2s,\
+kerf_width,sealed_ratio,burn_speed";
 
 /// The part of the cut the `_2s` steadiness measures skip (issue 15), s: the first 2 s of
 /// cutting.
@@ -168,6 +169,10 @@ pub struct RunSummary {
     /// As `kerf_width_cv`, over the cut stations past the position the torch had reached
     /// [`STEADY_AFTER`] s into cutting.
     pub kerf_width_cv_2s: f64,
+    /// The run's burn rate `u_ox`, m/s: the kerf's nominal one drawn from the seed
+    /// ([`SimRigParams::burn_spread`](crate::rig::SimRigParams::burn_spread)), so that a run
+    /// at the fast edge can be told from its neighbours by the rate it drew.
+    pub burn_speed: f64,
 }
 
 impl RunSummary {
@@ -176,7 +181,7 @@ impl RunSummary {
     pub fn csv_row(&self) -> String {
         let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.3}"));
         format!(
-            "{},{},{:.3},{:.5},{:.3},{},{},{},{},{},{:.4},{:.4},{:.3},{:.4}",
+            "{},{},{:.3},{:.5},{:.3},{},{},{},{},{},{:.4},{:.4},{:.3},{:.4},{:.6},{:.3},{:.5}",
             self.thickness_in,
             self.mode.name(),
             self.success_ratio,
@@ -190,7 +195,10 @@ impl RunSummary {
             self.kerf_width_cv,
             self.speed_cv_2s,
             self.a_saturated_2s,
-            self.kerf_width_cv_2s
+            self.kerf_width_cv_2s,
+            self.kerf_width,
+            self.sealed_ratio,
+            self.burn_speed
         )
     }
 }
@@ -586,6 +594,7 @@ fn finish(
             speed_cv_2s: steady.after_2s.speed_cv,
             a_saturated_2s: steady.after_2s.a_saturated,
             kerf_width_cv_2s,
+            burn_speed: rig.kerf().params().burn_speed,
         },
         samples,
         through: rig.through_map(),
