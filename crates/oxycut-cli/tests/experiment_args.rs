@@ -102,10 +102,12 @@ fn both_laws_write_the_steadiness_columns_and_both_figures() {
     assert_eq!(modes, ["controlled", "settled"]);
     for r in &rows {
         assert_eq!(r.len(), 17, "{r:?}");
-        // The burn rate the run drew: the nominal 0.31 m/s within ±1.5 % × 2√3.
+        // The burn rate the run drew: the nominal one within the spread's bound, ±2√3 σ.
         let u: f64 = r[16].parse().unwrap_or(f64::NAN);
+        let nominal = oxycut_sim::kerf::KerfParams::default().burn_speed;
+        let spread = oxycut_sim::rig::SimRigParams::default().burn_spread;
         assert!(
-            (u / 0.31 - 1.0).abs() <= 0.015 * 2.0 * 3f64.sqrt() + 1e-9,
+            (u / nominal - 1.0).abs() <= spread * 2.0 * 3f64.sqrt() + 1e-9,
             "{r:?}"
         );
         let (width, sealed): (f64, f64) =

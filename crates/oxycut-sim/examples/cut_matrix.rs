@@ -142,10 +142,10 @@ fn main() {
                                         (false, false) => '.',
                                     })
                                     .collect();
-                                let frozen: Vec<String> =
-                                    r.frozen_by_layer.iter().map(|v| format!("{:.0}", v * 1e9)).collect();
-                                let f = r.runoff_faces;
                                 let stations = if profile {
+                                    let frozen: Vec<String> =
+                                        r.frozen_by_layer.iter().map(|v| format!("{:.0}", v * 1e9)).collect();
+                                    let f = r.runoff_faces;
                                     format!(
                                         "\n    {stations}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³",
                                         frozen.join(" "),

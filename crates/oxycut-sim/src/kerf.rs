@@ -731,6 +731,7 @@ impl Kerf {
                     let volume = fraction * h * h * dz;
                     self.runoff_volume += volume;
                     let by_face = &mut self.runoff_faces;
+                    // `face` indexes `faces`: ahead, behind, the two sides, above.
                     match face {
                         0 => by_face.start += volume,
                         1 => by_face.front += volume,
