@@ -176,6 +176,24 @@ pub struct KerfParams {
     /// leaves with the slag's heat: the melt-and-wash action of impure oxygen (AWS Welding
     /// Handbook).
     pub blow_out_melt: bool,
+    /// Whether the slag of steel burnt outside the stream's reach runs into the kerf (default
+    /// false: the calibrated model, where every kilogram burnt leaves the plate as it burns).
+    /// Needs `slag_temperature`. The stream blows out only what it reaches; slag produced in
+    /// the oxygen's tail beside and ahead of it — most of what a 0.2 cm/s cut burns, and a
+    /// mass that agrees between the grids within 5 % on the 0.5 in plate (SIM_STATUS.md,
+    /// session 11) — flows into the kerf behind the torch like runoff, at the slag's
+    /// temperature, and freezes where the walls are cold: the notes' "slag re-welds to the
+    /// kerf" and the re-seal the paper attributes to "creeping deposits of heated steel".
+    /// It freezes as FeO and the iron blown out with it (`SLAG_SWELL` × the steel's volume).
+    pub slag_runoff: bool,
+    /// Whether the seal is read from the frozen melt only when the cut is inspected (default
+    /// false: the calibrated model, where a station seals during the cut as soon as its frozen
+    /// melt amounts to the bridge, and the sealed cells then catch the melt that follows).
+    /// When true the frozen melt collects over the whole cut and a station counts as sealed if
+    /// it bridges the final kerf (same window and skin): the seal is then a smooth function of
+    /// where the melt froze, without the feedback of an early seal — what the backlit plate
+    /// shows, not when it closed.
+    pub seal_at_inspection: bool,
 }
 
 impl Default for KerfParams {
@@ -205,6 +223,8 @@ impl Default for KerfParams {
             clear_by_share: false,
             oxygen_purity: 0.0,
             blow_out_melt: false,
+            slag_runoff: false,
+            seal_at_inspection: false,
         }
     }
 }
@@ -236,6 +256,13 @@ impl KerfParams {
         unit_interval("oxygen_use", self.oxygen_use)?;
         non_negative("slag_temperature", self.slag_temperature)?;
         unit_interval("oxygen_purity", self.oxygen_purity)?;
+        if self.slag_runoff && self.slag_temperature <= 0.0 {
+            return Err(SimError::InvalidParameter {
+                field: "slag_runoff",
+                value: 1.0,
+                reason: "needs a positive slag_temperature",
+            });
+        }
         Ok(())
     }
 }
@@ -268,6 +295,11 @@ const MIN_LAYER: f64 = 0.1;
 const AIR_OXYGEN: f64 = 0.21;
 /// Cutting speed lost per unit of oxygen purity lost: 15 % per point (AWS Welding Handbook).
 const SPEED_LOSS_PER_PURITY: f64 = 15.0;
+
+/// Volume of frozen slag per volume of steel removed by burning (`slag_runoff`): the share
+/// `f_ox` = 0.7 burnt to FeO (71.85 / 55.85 kg per kg Fe, density 5745 kg/m³: iron(II) oxide)
+/// and the rest blown out as iron (7850 kg/m³): 0.7·1.2865·7850/5745 + 0.3.
+const SLAG_SWELL: f64 = 0.7 * (71.85 / 55.85) * (7850.0 / 5745.0) + 0.3;
 
 /// Spacing of the points at which `clear_by_share` samples a cell's top face, m: the stream's
 /// reach is resolved to this length on every grid (10 × 10 points on 0.5 mm cells).
@@ -772,7 +804,13 @@ impl Kerf {
             self.open(plate, i);
             return;
         }
-        self.slag_heat += slag * cell_mass;
+        if p.slag_runoff && outside && slag > 0.0 {
+            // Outside the stream's reach the slag is not blown out: it runs into the kerf.
+            let left = self.run_down(plate, (ix, iy, iz), slag / db, db, SLAG_SWELL);
+            self.slag_heat += left * db * cell_mass;
+        } else {
+            self.slag_heat += slag * cell_mass;
+        }
         if through {
             self.open(plate, i);
         }
@@ -798,8 +836,6 @@ impl Kerf {
         let p = self.params;
         let (nx, ny, nz) = plate.dims();
         let (h, dz) = (plate.params().cell, plate.dz());
-        let chill = (-dz / p.chill_length).exp();
-        let e_freeze = plate.tables().enthalpy(p.freeze);
         // The top edge melts under the flame ("too slow: top edge melts", notes); lower walls
         // only melt beside the front, where the stream takes the melt.
         let layers = if p.physical_runoff { nz } else { nz.min(1) };
@@ -864,7 +900,6 @@ impl Kerf {
                     if fraction <= 0.0 {
                         continue;
                     }
-                    let mut e = e_melt;
                     let volume = fraction * h * h * dz;
                     self.runoff_volume += volume;
                     let by_face = &mut self.runoff_faces;
@@ -875,26 +910,47 @@ impl Kerf {
                         2 | 3 => by_face.walls += volume,
                         _ => by_face.floor += volume,
                     }
-                    let toward_middle = iy.cmp(&plate.center_row());
-                    // It creeps back along the kerf, behind the torch, as it runs down.
-                    let Some(sx) = ix.checked_sub((p.creep_back / h).round() as usize) else {
-                        continue;
-                    };
-                    for jz in iz + 1..nz {
-                        let Some((w, e_wall)) = self.kerf_wall(plate, sx, jz, toward_middle) else {
-                            continue; // nothing to touch in this layer: it falls freely
-                        };
-                        let lost = (e - e_wall) * (1.0 - chill);
-                        e -= lost;
-                        plate.add_energy(w, lost * fraction);
-                        if e < e_freeze {
-                            self.deposit(plate, sx, jz, e, fraction);
-                            break;
-                        }
-                    }
+                    self.run_down(plate, (ix, iy, iz), e_melt, fraction, 1.0);
                 }
             }
         }
+    }
+
+    /// A parcel of melt (or slag) leaving cell `(ix, iy, iz)`: `fraction` of a cell's mass at
+    /// specific enthalpy `e` (J/kg). It creeps `creep_back` along the kerf, behind the torch,
+    /// and runs down the kerf wall there, giving each layer's wall `1 − exp(−dz/chill_length)`
+    /// of its enthalpy excess; where it falls below the freezing point it freezes, `swell` times
+    /// the volume of the steel it came from ([`deposit`](Self::deposit)). Returns the specific
+    /// enthalpy it still holds when it freezes or drains off the bottom.
+    fn run_down(
+        &mut self,
+        plate: &mut Plate,
+        (ix, iy, iz): (usize, usize, usize),
+        mut e: f64,
+        fraction: f64,
+        swell: f64,
+    ) -> f64 {
+        let p = self.params;
+        let nz = plate.dims().2;
+        let chill = (-plate.dz() / p.chill_length).exp();
+        let e_freeze = plate.tables().enthalpy(p.freeze);
+        let toward_middle = iy.cmp(&plate.center_row());
+        let Some(sx) = ix.checked_sub((p.creep_back / plate.params().cell).round() as usize) else {
+            return e;
+        };
+        for jz in iz + 1..nz {
+            let Some((w, e_wall)) = self.kerf_wall(plate, sx, jz, toward_middle) else {
+                continue; // nothing to touch in this layer: it falls freely
+            };
+            let lost = (e - e_wall) * (1.0 - chill);
+            e -= lost;
+            plate.add_energy(w, lost * fraction);
+            if e < e_freeze {
+                self.deposit(plate, sx, jz, e, fraction * swell);
+                break;
+            }
+        }
+        e
     }
 
     /// What of wall cell `i` runs off now, as a fraction of the cell, and the melt's specific
@@ -1000,21 +1056,15 @@ impl Kerf {
     /// there is **sealed**. Volumes and depths are physical, so the rule means the same on
     /// every grid.
     fn deposit(&mut self, plate: &mut Plate, ix: usize, iz: usize, e: f64, fraction: f64) {
-        let (nx, ny, nz) = plate.dims();
+        let (nx, _, nz) = plate.dims();
         let (h, dz) = (plate.params().cell, plate.dz());
-        let c = plate.center_row();
         let t = plate.tables().temperature(e);
         // Triangular weights falling to zero at `freeze_spread`: 1, ½ (× ½) on the default grid.
         let span = (self.params.freeze_spread / h).round().max(1.0);
         let reach = span as usize - 1;
         let weight = |k: usize| 1.0 - k as f64 / span;
         let total: f64 = weight(0) + 2.0 * (1..=reach).map(weight).sum::<f64>();
-        let depth = if self.params.bridge_depth > 0.0 {
-            self.params.bridge_depth
-        } else {
-            self.params.bridge_skin
-        };
-        let window = ((depth / dz - 1e-9).ceil().max(1.0) as usize).min(nz);
+        let window = self.bridge_window(plate);
         let stations = (ix.saturating_sub(reach)..=ix + reach).filter(|&x| x < nx);
         for jx in stations {
             let share = weight(jx.abs_diff(ix)) / total;
@@ -1022,29 +1072,15 @@ impl Kerf {
                 continue;
             };
             *volume += share * fraction * h * h * dz;
+            if self.params.seal_at_inspection {
+                continue;
+            }
             // The windows of `window` layers that hold layer `iz`, from the top.
             for top in (iz + 1).saturating_sub(window)..=iz.min(nz - window) {
                 let layers = top..top + window;
-                let open_at =
-                    |y: usize, lz: usize| plate.index(jx, y, lz).filter(|&j| plate.is_open(j));
-                let gaps: Vec<Vec<usize>> = layers
-                    .clone()
-                    .map(|lz| {
-                        (c..ny)
-                            .map_while(|y| open_at(y, lz))
-                            .chain((0..c).rev().map_while(|y| open_at(y, lz)))
-                            .collect()
-                    })
-                    .collect();
-                let cells: usize = gaps.iter().map(Vec::len).sum();
-                let skin = cells as f64 / window as f64 * h * h * self.params.bridge_skin;
-                let held: f64 = layers
-                    .clone()
-                    .filter_map(|lz| self.frozen.get(lz * nx + jx))
-                    .sum();
-                if cells == 0 || held < skin {
+                let Some((gaps, skin)) = self.bridge(plate, jx, layers.clone()) else {
                     continue;
-                }
+                };
                 // The skin comes out of the window's frozen melt, top layer first.
                 let mut owed = skin;
                 for lz in layers {
@@ -1063,6 +1099,56 @@ impl Kerf {
                 break;
             }
         }
+    }
+
+    /// The layers a bridge pools its frozen melt over: `⌈depth/dz⌉`, the depth `bridge_depth`
+    /// or else `bridge_skin`.
+    fn bridge_window(&self, plate: &Plate) -> usize {
+        let p = &self.params;
+        let depth = if p.bridge_depth > 0.0 {
+            p.bridge_depth
+        } else {
+            p.bridge_skin
+        };
+        let nz = plate.dims().2;
+        ((depth / plate.dz() - 1e-9).ceil().max(1.0) as usize).min(nz)
+    }
+
+    /// Whether the frozen melt of station `jx` over `layers` bridges the kerf there: the open
+    /// gap around the middle row in each layer, and the skin `bridge_skin` thick across its
+    /// mean, if the frozen melt held there amounts to it.
+    fn bridge(
+        &self,
+        plate: &Plate,
+        jx: usize,
+        layers: std::ops::Range<usize>,
+    ) -> Option<(Vec<Vec<usize>>, f64)> {
+        let (nx, ny, _) = plate.dims();
+        let h = plate.params().cell;
+        let c = plate.center_row();
+        let window = layers.len();
+        let open_at = |y: usize, lz: usize| plate.index(jx, y, lz).filter(|&j| plate.is_open(j));
+        let gaps: Vec<Vec<usize>> = layers
+            .clone()
+            .map(|lz| {
+                (c..ny)
+                    .map_while(|y| open_at(y, lz))
+                    .chain((0..c).rev().map_while(|y| open_at(y, lz)))
+                    .collect()
+            })
+            .collect();
+        let cells: usize = gaps.iter().map(Vec::len).sum();
+        let skin = cells as f64 / window.max(1) as f64 * h * h * self.params.bridge_skin;
+        let held: f64 = layers.filter_map(|lz| self.frozen.get(lz * nx + jx)).sum();
+        (cells > 0 && held >= skin).then_some((gaps, skin))
+    }
+
+    /// With `seal_at_inspection`, whether the frozen melt collected at station `ix` over the
+    /// whole cut bridges its final kerf in some window of layers.
+    fn sealed_at_inspection(&self, plate: &Plate, ix: usize) -> bool {
+        let nz = plate.dims().2;
+        let window = self.bridge_window(plate);
+        (0..=nz - window).any(|top| self.bridge(plate, ix, top..top + window).is_some())
     }
 
     /// Whether any steel left on the plate is still at the melting point (runoff may follow).
@@ -1090,7 +1176,9 @@ impl Kerf {
             .filter_map(|ix| {
                 let (x, _) = plate.cell_center(ix, row);
                 (x >= x_start && x <= x_end).then(|| {
-                    let cut = through(ix, row);
+                    let late =
+                        self.params.seal_at_inspection && self.sealed_at_inspection(plate, ix);
+                    let cut = through(ix, row) && !late;
                     let width = if cut {
                         let up = (row + 1..ny).take_while(|&iy| through(ix, iy)).count();
                         let down = (0..row).rev().take_while(|&iy| through(ix, iy)).count();
@@ -1102,7 +1190,7 @@ impl Kerf {
                         x,
                         through: cut,
                         width,
-                        sealed: sealed(ix, row),
+                        sealed: late || sealed(ix, row),
                     }
                 })
             })
@@ -1320,6 +1408,44 @@ mod tests {
         assert!(kerf.runoff_cells() > 0);
         let out = kerf.outcome(&plate, 0.0, 0.01);
         assert_eq!(out.success_ratio(), 1.0, "{out:?}");
+        Ok(())
+    }
+
+    /// With `seal_at_inspection` the same runoff over cold walls closes no cell during the
+    /// cut — its frozen melt all stays collected — and the inspected plate is sealed where
+    /// the default seals it.
+    #[test]
+    fn a_seal_read_at_inspection_closes_no_cell_during_the_cut() -> Result<(), SimError> {
+        let (during, during_plate) = runoff_over(600.0)?;
+        let mut plate = kerf_plate(
+            4,
+            0.0127,
+            |iz, d| {
+                if iz == 0 && d <= 5 {
+                    1510.0
+                } else {
+                    600.0
+                }
+            },
+        )?;
+        let params = KerfParams {
+            seal_at_inspection: true,
+            ..KerfParams::default()
+        };
+        let late = melt_runs_off(params, &mut plate)?;
+        let cells = plate.temperatures().len();
+        assert!((0..cells).any(|i| during.is_sealed(i)));
+        assert!((0..cells).all(|i| !late.is_sealed(i)));
+        let open = |plate: &Plate| (0..cells).filter(|&i| plate.is_open(i)).count();
+        assert!(open(&plate) > open(&during_plate), "no gap was closed");
+        assert!(late.frozen_volume() > during.frozen_volume());
+        let reach = 0.01 - KerfParams::default().creep_back - 0.5e-3;
+        let (a, b) = (
+            during.outcome(&during_plate, 0.0, reach),
+            late.outcome(&plate, 0.0, reach),
+        );
+        assert_eq!(b.success_ratio(), 0.0, "{b:?}");
+        assert_eq!(a.sealed_ratio(), b.sealed_ratio());
         Ok(())
     }
 
@@ -1735,6 +1861,77 @@ mod tests {
             let heat = blown * e * crate::steel::DENSITY;
             assert!((kerf.slag_heat() - heat).abs() <= 1e-9 * heat.max(1.0));
         }
+        Ok(())
+    }
+
+    /// Slag of steel burnt outside the stream's reach (`slag_runoff`): it runs into the kerf
+    /// behind the torch and freezes on its cold walls, `SLAG_SWELL` times the steel's volume,
+    /// and the plate still gains the reaction heat less what leaves; inside the reach, or
+    /// without the switch, it leaves with its heat and nothing freezes.
+    #[test]
+    fn slag_burnt_outside_the_streams_reach_runs_into_the_kerf() -> Result<(), SimError> {
+        let db = 0.25;
+        for (slag_runoff, outside) in [(false, true), (true, false), (true, true)] {
+            let (mut plate, end) = kerf_ending_mid_plate()?;
+            let (ix, iy) = (end + 1, plate.center_row());
+            let i = plate.index(ix, iy, 0).ok_or(SimError::InvalidParameter {
+                field: "cell",
+                value: 0.0,
+                reason: "outside the test plate",
+            })?;
+            plate.set_open(i, false, Some(1200.0));
+            let params = KerfParams {
+                slag_temperature: 1700.0,
+                slag_runoff,
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            let h = plate.params().cell;
+            let cell_mass = crate::steel::DENSITY * h * h * plate.dz();
+            let energy = |plate: &Plate| -> f64 {
+                (0..plate.temperatures().len())
+                    .map(|j| plate.enthalpy_at(j))
+                    .sum::<f64>()
+                    * cell_mass
+            };
+            let before = energy(&plate);
+            let heat_per_burnt =
+                params.heat_share * params.oxidised_fraction * params.heat_of_oxidation;
+            let b = Burning {
+                ix,
+                iy,
+                iz: 0,
+                i,
+                db,
+                outside,
+            };
+            kerf.burn_cell(&mut plate, b, heat_per_burnt, cell_mass);
+            let gained = energy(&plate) - before;
+            let expected = kerf.reaction_heat() - kerf.slag_heat();
+            assert!(
+                (gained - expected).abs() <= 1e-9 * kerf.reaction_heat(),
+                "gained {gained} J, reaction less slag {expected} J"
+            );
+            let slag = plate.tables().enthalpy(1700.0) * db * cell_mass;
+            let frozen = kerf.frozen_volume();
+            if slag_runoff && outside {
+                let volume = db * h * h * plate.dz() * SLAG_SWELL;
+                assert!(
+                    (frozen - volume).abs() <= 1e-12 * volume,
+                    "{frozen} of {volume}"
+                );
+                assert!(kerf.slag_heat() < slag, "the walls took some of its heat");
+                assert!(kerf.slag_heat() > 0.0);
+            } else {
+                assert_eq!(frozen, 0.0);
+                assert!((kerf.slag_heat() - slag).abs() <= 1e-9 * slag);
+            }
+        }
+        let needs_temperature = KerfParams {
+            slag_runoff: true,
+            ..KerfParams::default()
+        };
+        assert!(needs_temperature.validate().is_err());
         Ok(())
     }
 
