@@ -1123,32 +1123,64 @@ impl Kerf {
         jx: usize,
         layers: std::ops::Range<usize>,
     ) -> Option<(Vec<Vec<usize>>, f64)> {
-        let (nx, ny, _) = plate.dims();
+        let nx = plate.dims().0;
         let h = plate.params().cell;
-        let c = plate.center_row();
         let window = layers.len();
-        let open_at = |y: usize, lz: usize| plate.index(jx, y, lz).filter(|&j| plate.is_open(j));
-        let gaps: Vec<Vec<usize>> = layers
-            .clone()
-            .map(|lz| {
-                (c..ny)
-                    .map_while(|y| open_at(y, lz))
-                    .chain((0..c).rev().map_while(|y| open_at(y, lz)))
-                    .collect()
-            })
-            .collect();
+        let gaps = Self::gaps(plate, jx, layers.clone());
         let cells: usize = gaps.iter().map(Vec::len).sum();
         let skin = cells as f64 / window.max(1) as f64 * h * h * self.params.bridge_skin;
         let held: f64 = layers.filter_map(|lz| self.frozen.get(lz * nx + jx)).sum();
         (cells > 0 && held >= skin).then_some((gaps, skin))
     }
 
+    /// The open cells of station `jx`'s gap around the middle row, per layer of `layers`.
+    fn gaps(plate: &Plate, jx: usize, layers: std::ops::Range<usize>) -> Vec<Vec<usize>> {
+        let ny = plate.dims().1;
+        let c = plate.center_row();
+        let open_at = |y: usize, lz: usize| plate.index(jx, y, lz).filter(|&j| plate.is_open(j));
+        layers
+            .map(|lz| {
+                (c..ny)
+                    .map_while(|y| open_at(y, lz))
+                    .chain((0..c).rev().map_while(|y| open_at(y, lz)))
+                    .collect()
+            })
+            .collect()
+    }
+
     /// With `seal_at_inspection`, whether the frozen melt collected at station `ix` over the
-    /// whole cut bridges its final kerf in some window of layers.
+    /// whole cut bridges its final kerf in some window of layers. The gap it must bridge is
+    /// the kerf's mean over the same `freeze_spread` the melt spread over (triangular
+    /// weights): a plug as long as the frozen melt, not the width of one station's cells,
+    /// which alternates by a cell where the kerf's width is not a whole number of them.
     fn sealed_at_inspection(&self, plate: &Plate, ix: usize) -> bool {
-        let nz = plate.dims().2;
+        let (nx, _, nz) = plate.dims();
+        let h = plate.params().cell;
         let window = self.bridge_window(plate);
-        (0..=nz - window).any(|top| self.bridge(plate, ix, top..top + window).is_some())
+        let span = (self.params.freeze_spread / h).round().max(1.0);
+        let reach = span as usize - 1;
+        let weight = |k: usize| 1.0 - k as f64 / span;
+        let stations = || (ix.saturating_sub(reach)..=ix + reach).filter(|&x| x < nx);
+        let weights: f64 = stations().map(|x| weight(x.abs_diff(ix))).sum();
+        (0..=nz - window).any(|top| {
+            let layers = top..top + window;
+            let count = |x: usize| -> f64 {
+                Self::gaps(plate, x, layers.clone())
+                    .iter()
+                    .map(Vec::len)
+                    .sum::<usize>() as f64
+            };
+            if count(ix) == 0.0 {
+                return false;
+            }
+            let cells = stations()
+                .map(|x| weight(x.abs_diff(ix)) * count(x))
+                .sum::<f64>()
+                / weights;
+            let skin = cells / window as f64 * h * h * self.params.bridge_skin;
+            let held: f64 = layers.filter_map(|lz| self.frozen.get(lz * nx + ix)).sum();
+            held >= skin
+        })
     }
 
     /// Whether any steel left on the plate is still at the melting point (runoff may follow).
@@ -1446,6 +1478,46 @@ mod tests {
         );
         assert_eq!(b.success_ratio(), 0.0, "{b:?}");
         assert_eq!(a.sealed_ratio(), b.sealed_ratio());
+        Ok(())
+    }
+
+    /// A kerf whose width alternates by a cell from station to station, holding frozen melt
+    /// between what the narrow and the wide stations need: one station's cells would seal
+    /// every other station; read at inspection the plug bridges the mean gap, so every one.
+    #[test]
+    fn a_seal_read_at_inspection_bridges_the_kerfs_mean_gap() -> Result<(), SimError> {
+        let mut plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
+        let (nx, c) = (plate.dims().0, plate.center_row());
+        for ix in (0..nx).step_by(2) {
+            for iz in 0..4 {
+                if let Some(i) = plate.index(ix, c + 2, iz) {
+                    plate.set_open(i, true, None);
+                }
+            }
+        }
+        let params = KerfParams {
+            seal_at_inspection: true,
+            ..KerfParams::default()
+        };
+        let mut kerf = Kerf::new(params, &plate)?;
+        let h = plate.params().cell;
+        // 3.6 cells' skin where the gap is 3 and 4 cells wide, 3.5 on the mean.
+        let held = 3.6 * h * h * params.bridge_skin;
+        for v in kerf.frozen.iter_mut().skip(2 * nx).take(nx) {
+            *v = held;
+        }
+        let (lo, hi) = (2, nx - 3);
+        let by_station: Vec<bool> = (lo..=hi)
+            .map(|ix| kerf.bridge(&plate, ix, 2..3).is_some())
+            .collect();
+        assert!(by_station.iter().step_by(2).all(|&s| !s), "{by_station:?}");
+        assert!(by_station.iter().skip(1).step_by(2).all(|&s| s));
+        assert!((lo..=hi).all(|ix| kerf.sealed_at_inspection(&plate, ix)));
+        // A third less melt bridges none of it.
+        for v in kerf.frozen.iter_mut() {
+            *v *= 2.0 / 3.0;
+        }
+        assert!((lo..=hi).all(|ix| !kerf.sealed_at_inspection(&plate, ix)));
         Ok(())
     }
 
