@@ -40,6 +40,11 @@
 //!   melted sheds its molten layer (a volume, not a whole cell), and the melt meets the walls'
 //!   face temperature (the calibrated model melts the top layer only, whose thickness `d/4`
 //!   then sets the melt volume, and chills on the wall cells' mean temperature).
+//! - **Slag** (opt-in, `slag_runoff`): what burns outside the stream's reach — the oxygen's
+//!   tail beside and ahead of the jet — is not blown out; its slag runs into the kerf behind
+//!   the torch like runoff and freezes on cold walls (FeO, `SLAG_SWELL` × the steel's volume).
+//!   With `seal_at_inspection` the seal is read from all the frozen melt after the cut,
+//!   against the kerf's mean gap over `freeze_spread`, instead of closing cells during it.
 //!
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
