@@ -1065,9 +1065,7 @@ impl Kerf {
         let (h, dz) = (plate.params().cell, plate.dz());
         let t = plate.tables().temperature(e);
         // Triangular weights falling to zero at `freeze_spread`: 1, ½ (× ½) on the default grid.
-        let span = (self.params.freeze_spread / h).round().max(1.0);
-        let reach = span as usize - 1;
-        let weight = |k: usize| 1.0 - k as f64 / span;
+        let (reach, weight) = self.spread(h);
         let total: f64 = weight(0) + 2.0 * (1..=reach).map(weight).sum::<f64>();
         let window = self.bridge_window(plate);
         let stations = (ix.saturating_sub(reach)..=ix + reach).filter(|&x| x < nx);
@@ -1104,6 +1102,14 @@ impl Kerf {
                 break;
             }
         }
+    }
+
+    /// How far frozen melt spreads along the kerf on cells `h` wide: the stations either side
+    /// it reaches, and the triangular weight of a station `k` away (1 at its origin, falling to
+    /// zero at `freeze_spread`).
+    fn spread(&self, h: f64) -> (usize, impl Fn(usize) -> f64 + Copy) {
+        let span = (self.params.freeze_spread / h).round().max(1.0);
+        (span as usize - 1, move |k: usize| 1.0 - k as f64 / span)
     }
 
     /// The layers a bridge pools its frozen melt over: `⌈depth/dz⌉`, the depth `bridge_depth`
@@ -1162,9 +1168,7 @@ impl Kerf {
         let (nx, _, nz) = plate.dims();
         let h = plate.params().cell;
         let window = self.bridge_window(plate);
-        let span = (self.params.freeze_spread / h).round().max(1.0);
-        let reach = span as usize - 1;
-        let weight = |k: usize| 1.0 - k as f64 / span;
+        let (reach, weight) = self.spread(h);
         let stations = || (ix.saturating_sub(reach)..=ix + reach).filter(|&x| x < nx);
         let weights: f64 = stations().map(|x| weight(x.abs_diff(ix))).sum();
         (0..=nz - window).any(|top| {
@@ -1403,7 +1407,7 @@ mod tests {
 
     /// A kerf through a 4-layer plate with molten walls on top: over cold lower walls the
     /// runoff freezes and, volume for volume, seals the kerf; over hot walls it drains through.
-    fn runoff_over(wall: f64) -> Result<(Kerf, Plate), SimError> {
+    fn runoff_over(params: KerfParams, wall: f64) -> Result<(Kerf, Plate), SimError> {
         let mut plate = kerf_plate(
             4,
             0.0127,
@@ -1415,7 +1419,7 @@ mod tests {
                 }
             },
         )?;
-        let kerf = melt_runs_off(KerfParams::default(), &mut plate)?;
+        let kerf = melt_runs_off(params, &mut plate)?;
         Ok((kerf, plate))
     }
 
@@ -1433,7 +1437,7 @@ mod tests {
 
     #[test]
     fn runoff_seals_over_cold_walls_and_drains_over_hot_ones() -> Result<(), SimError> {
-        let (kerf, plate) = runoff_over(600.0)?;
+        let (kerf, plate) = runoff_over(KerfParams::default(), 600.0)?;
         assert!(kerf.runoff_cells() > 0);
         // Melt creeps back `creep_back` before it runs down: on the 10 mm plate it lands on
         // x < 10 mm − creep_back.
@@ -1441,7 +1445,7 @@ mod tests {
         let out = kerf.outcome(&plate, 0.0, reach - 0.5e-3);
         assert_eq!(out.success_ratio(), 0.0, "{out:?}");
         assert!(out.sealed_ratio() > 0.9);
-        let (kerf, plate) = runoff_over(1450.0)?;
+        let (kerf, plate) = runoff_over(KerfParams::default(), 1450.0)?;
         assert!(kerf.runoff_cells() > 0);
         let out = kerf.outcome(&plate, 0.0, 0.01);
         assert_eq!(out.success_ratio(), 1.0, "{out:?}");
@@ -1453,23 +1457,12 @@ mod tests {
     /// the default seals it.
     #[test]
     fn a_seal_read_at_inspection_closes_no_cell_during_the_cut() -> Result<(), SimError> {
-        let (during, during_plate) = runoff_over(600.0)?;
-        let mut plate = kerf_plate(
-            4,
-            0.0127,
-            |iz, d| {
-                if iz == 0 && d <= 5 {
-                    1510.0
-                } else {
-                    600.0
-                }
-            },
-        )?;
+        let (during, during_plate) = runoff_over(KerfParams::default(), 600.0)?;
         let params = KerfParams {
             seal_at_inspection: true,
             ..KerfParams::default()
         };
-        let late = melt_runs_off(params, &mut plate)?;
+        let (late, plate) = runoff_over(params, 600.0)?;
         let cells = plate.temperatures().len();
         assert!((0..cells).any(|i| during.is_sealed(i)));
         assert!((0..cells).all(|i| !late.is_sealed(i)));
