@@ -91,6 +91,7 @@ fn main() {
             "jet_radius" => k2.jet_radius = x * 1e-3,
             "blow_out_melt" => k2.blow_out_melt = x > 0.0,
             "slag_runoff" => k2.slag_runoff = x > 0.0,
+            "slag_ahead_blown_out" => k2.slag_ahead_blown_out = x > 0.0,
             "seal_at_inspection" => k2.seal_at_inspection = x > 0.0,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {

@@ -191,6 +191,14 @@ pub struct KerfParams {
     /// kerf" and the re-seal the paper attributes to "creeping deposits of heated steel".
     /// It freezes as FeO and the iron blown out with it (`SLAG_SWELL` × the steel's volume).
     pub slag_runoff: bool,
+    /// Whether, with `slag_runoff`, the slag of steel burnt **ahead** of the jet's axis is
+    /// blown out too (default false: all slag outside the reach runs into the kerf). The
+    /// oxygen's tail ahead of the axis lies in the stream's path: the jet arrives there
+    /// within `r_j / v` and blows out what it finds, so only slag burnt beside and behind the
+    /// axis — the tail the stream has passed — is left to run down the kerf. At 1.4 cm/s on
+    /// the cold ½ in plate the slag of the tail ahead was enough to seal a controlled cut
+    /// (SIM_STATUS.md, session 12).
+    pub slag_ahead_blown_out: bool,
     /// Whether the seal is read from the frozen melt only when the cut is inspected (default
     /// false: the calibrated model, where a station seals during the cut as soon as its frozen
     /// melt amounts to the bridge, and the sealed cells then catch the melt that follows).
@@ -229,6 +237,7 @@ impl Default for KerfParams {
             oxygen_purity: 0.0,
             blow_out_melt: false,
             slag_runoff: false,
+            slag_ahead_blown_out: false,
             seal_at_inspection: false,
         }
     }
@@ -320,6 +329,8 @@ struct Burning {
     db: f64,
     /// Whether the column's centre lies outside the stream's clearing reach.
     outside: bool,
+    /// Whether the column's centre lies ahead of the jet's axis (+x).
+    ahead: bool,
 }
 
 /// The kerf state of every cell of a plate.
@@ -707,6 +718,7 @@ impl Kerf {
                     i,
                     db: (rate * self.oxidation_factor(phi)).min(left),
                     outside: !self.in_reach(jet, x, y, phi),
+                    ahead: x > jet.x,
                 };
                 if limited {
                     front.push(burning);
@@ -748,6 +760,7 @@ impl Kerf {
             i,
             db,
             outside,
+            ahead,
         } = b;
         if db <= 0.0 || plate.is_open(i) {
             return;
@@ -809,8 +822,10 @@ impl Kerf {
             self.open(plate, i);
             return;
         }
-        if p.slag_runoff && outside && slag > 0.0 {
-            // Outside the stream's reach the slag is not blown out: it runs into the kerf.
+        let stays = outside && !(p.slag_ahead_blown_out && ahead);
+        if p.slag_runoff && stays && slag > 0.0 {
+            // Outside the stream's reach, and not in its path, the slag is not blown out: it
+            // runs into the kerf.
             let left = self.run_down(plate, (ix, iy, iz), slag / db, db, SLAG_SWELL);
             self.slag_heat += left * db * cell_mass;
         } else {
@@ -1936,12 +1951,22 @@ mod tests {
 
     /// Slag of steel burnt outside the stream's reach (`slag_runoff`): it runs into the kerf
     /// behind the torch and freezes on its cold walls, `SLAG_SWELL` times the steel's volume,
-    /// and the plate still gains the reaction heat less what leaves; inside the reach, or
-    /// without the switch, it leaves with its heat and nothing freezes.
+    /// and the plate still gains the reaction heat less what leaves; inside the reach, ahead
+    /// of the jet's axis with `slag_ahead_blown_out`, or without the switch, it leaves with
+    /// its heat and nothing freezes.
     #[test]
     fn slag_burnt_outside_the_streams_reach_runs_into_the_kerf() -> Result<(), SimError> {
         let db = 0.25;
-        for (slag_runoff, outside) in [(false, true), (true, false), (true, true)] {
+        // (slag_runoff, slag_ahead_blown_out, outside the reach, ahead of the axis)
+        let cases = [
+            (false, false, true, false),
+            (true, false, false, false),
+            (true, false, true, false),
+            (true, false, true, true),
+            (true, true, true, true),
+            (true, true, true, false),
+        ];
+        for (slag_runoff, slag_ahead_blown_out, outside, ahead) in cases {
             let (mut plate, end) = kerf_ending_mid_plate()?;
             let (ix, iy) = (end + 1, plate.center_row());
             let i = plate.index(ix, iy, 0).ok_or(SimError::InvalidParameter {
@@ -1953,6 +1978,7 @@ mod tests {
             let params = KerfParams {
                 slag_temperature: 1700.0,
                 slag_runoff,
+                slag_ahead_blown_out,
                 ..KerfParams::default()
             };
             let mut kerf = Kerf::new(params, &plate)?;
@@ -1974,6 +2000,7 @@ mod tests {
                 i,
                 db,
                 outside,
+                ahead,
             };
             kerf.burn_cell(&mut plate, b, heat_per_burnt, cell_mass);
             let gained = energy(&plate) - before;
@@ -1984,7 +2011,7 @@ mod tests {
             );
             let slag = plate.tables().enthalpy(1700.0) * db * cell_mass;
             let frozen = kerf.frozen_volume();
-            if slag_runoff && outside {
+            if slag_runoff && outside && !(slag_ahead_blown_out && ahead) {
                 let volume = db * h * h * plate.dz() * SLAG_SWELL;
                 assert!(
                     (frozen - volume).abs() <= 1e-12 * volume,
