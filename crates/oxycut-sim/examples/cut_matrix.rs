@@ -11,7 +11,9 @@
 //! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
 //! `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
-//! neither), where its runoff froze, layer by layer from the top, and which faces it left.
+//! neither), the bridge margin along it (frozen melt held / the skin that bridges the final
+//! kerf, ≥ 1 seals at inspection), where its runoff froze, layer by layer from the top, and
+//! which faces it left.
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
@@ -93,6 +95,7 @@ fn main() {
             "slag_runoff" => k2.slag_runoff = x > 0.0,
             "slag_ahead_blown_out" => k2.slag_ahead_blown_out = x > 0.0,
             "seal_at_inspection" => k2.seal_at_inspection = x > 0.0,
+            "descent_from_mid_layer" => k2.descent_from_mid_layer = x > 0.0,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {
@@ -154,8 +157,17 @@ fn main() {
                                     let frozen: Vec<String> =
                                         r.frozen_by_layer.iter().map(|v| format!("{:.0}", v * 1e9)).collect();
                                     let f = r.runoff_faces;
+                                    // The bridge margin (held / needed at inspection) per
+                                    // tenth of the path: where a re-seal's threshold is crossed.
+                                    let m = &r.bridge_margins;
+                                    let tenth = m.len().div_ceil(10).max(1);
+                                    let margins: Vec<String> = m
+                                        .chunks(tenth)
+                                        .map(|c| format!("{:.2}", c.iter().sum::<f64>() / c.len() as f64))
+                                        .collect();
                                     format!(
-                                        "\n    {stations}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g",
+                                        "\n    {stations}\n    bridge margin by tenth of the path: {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g",
+                                        margins.join(" "),
                                         frozen.join(" "),
                                         f.front * 1e9,
                                         f.walls * 1e9,

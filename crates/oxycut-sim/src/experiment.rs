@@ -232,6 +232,9 @@ pub struct RunResult {
     /// Of it, burnt outside the stream's clearing reach, kg
     /// ([`crate::kerf::Kerf::burnt_outside_reach`]).
     pub burnt_outside_reach: f64,
+    /// Per station of the path, the frozen melt held against the skin that bridges the
+    /// final kerf ([`crate::kerf::Kerf::bridge_margins`]; ≥ 1 seals at inspection).
+    pub bridge_margins: Vec<f64>,
 }
 
 /// Runs one cut of the experiment (paper §7) on a fresh plate of `thickness_in` inches.
@@ -557,6 +560,7 @@ fn finish(
     let a_max = params.session.control.a_max;
     let steady = steadiness(&control, a_max);
     let outcome = rig.finish()?;
+    let bridge_margins = rig.bridge_margins();
     // The path runs along +x from `margin`; stations past the arc length reached 2 s in.
     let kerf_width_cv_2s = CutOutcome {
         stations: outcome
@@ -610,6 +614,7 @@ fn finish(
         frozen_by_layer: rig.kerf().frozen_by_layer(),
         burnt_mass: rig.kerf().burnt_mass(),
         burnt_outside_reach: rig.kerf().burnt_outside_reach(),
+        bridge_margins,
     })
 }
 

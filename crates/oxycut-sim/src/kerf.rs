@@ -43,7 +43,9 @@
 //! - **Slag** (opt-in, `slag_runoff`): what burns outside the stream's reach — the oxygen's
 //!   tail beside and ahead of the jet — is not blown out; its slag runs into the kerf behind
 //!   the torch like runoff and freezes on cold walls (FeO, `SLAG_SWELL` × the steel's volume).
-//!   With `seal_at_inspection` the seal is read from all the frozen melt after the cut,
+//!   With `slag_ahead_blown_out` the slag of the tail ahead of the jet's axis, in the
+//!   stream's path, is blown out too; with `clear_by_share` the split is the share of each
+//!   burning cell's face outside the reach, not its centre. With `seal_at_inspection` the seal is read from all the frozen melt after the cut,
 //!   against the kerf's mean gap over `freeze_spread`, instead of closing cells during it.
 //!
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
@@ -161,7 +163,9 @@ pub struct KerfParams {
     /// outside it, is most of a slow cut's runoff and differed 1.5× between grids
     /// (SIM_STATUS.md, session 10). With the share, that part of the melt leaves with the slag
     /// and the rest runs off, so the boundary is resolved to a fixed physical length
-    /// (`CLEAR_SAMPLE`) on every grid.
+    /// (`CLEAR_SAMPLE`) on every grid. With `slag_runoff` the slag a burning cell leaves in the
+    /// kerf is resolved the same way: the share of its top face outside the reach (and, with
+    /// `slag_ahead_blown_out`, behind the jet's axis).
     pub clear_by_share: bool,
     /// Purity of the cutting oxygen as it leaves the tip, a fraction (default 0: off, the
     /// calibrated model, where the front burns at `u_ox·φ` wherever `φ > 1e-4`). When
@@ -207,6 +211,12 @@ pub struct KerfParams {
     /// where the melt froze, without the feedback of an early seal — what the backlit plate
     /// shows, not when it closed.
     pub seal_at_inspection: bool,
+    /// Whether melt and slag start down the wall from the middle of the layer they left
+    /// (default false: from the layer below it, the calibrated model). A parcel leaves a cell
+    /// over its whole height, so on average from its middle; starting it one layer down skips
+    /// `dz` of wall — 1.6 mm on the default ½ in grid, 0.8 mm halved — and lets the coarser
+    /// grid's melt freeze that much deeper, in the bridge's window.
+    pub descent_from_mid_layer: bool,
 }
 
 impl Default for KerfParams {
@@ -239,6 +249,7 @@ impl Default for KerfParams {
             slag_runoff: false,
             slag_ahead_blown_out: false,
             seal_at_inspection: false,
+            descent_from_mid_layer: false,
         }
     }
 }
@@ -329,8 +340,8 @@ struct Burning {
     db: f64,
     /// Whether the column's centre lies outside the stream's clearing reach.
     outside: bool,
-    /// Whether the column's centre lies ahead of the jet's axis (+x).
-    ahead: bool,
+    /// The share of its slag left to run into the kerf (`slag_runoff`), 0 to 1.
+    stays: f64,
 }
 
 /// The kerf state of every cell of a plate.
@@ -625,24 +636,52 @@ impl Kerf {
         if !jet.oxygen {
             return 0.0;
         }
+        self.face_share(x, y, |px, py| self.point_in_reach(jet, px, py))
+    }
+
+    /// Whether the point `(px, py)` of the surface lies inside the stream's reach: the jet's
+    /// Gaussian at or above `clear_level`, or behind the front the drag within the swept kerf.
+    fn point_in_reach(&self, jet: &Jet, px: f64, py: f64) -> bool {
         let p = &self.params;
-        let h = self.cell;
         let r = p.jet_radius;
         let band = p.swept_half_width.max(r);
-        let inside = |px: f64, py: f64| {
-            let (dx, dy) = (px - jet.x, py - jet.y);
-            let spread = (-(dx * dx + dy * dy) / (2.0 * r * r)).exp();
-            let drag = dx < 0.0 && dy.abs() <= band && (dx / p.drag_length).exp() >= p.clear_level;
-            drag || spread >= p.clear_level
-        };
+        let (dx, dy) = (px - jet.x, py - jet.y);
+        let spread = (-(dx * dx + dy * dy) / (2.0 * r * r)).exp();
+        let drag = dx < 0.0 && dy.abs() <= band && (dx / p.drag_length).exp() >= p.clear_level;
+        drag || spread >= p.clear_level
+    }
+
+    /// The share of the top face of the column centred at `(x, y)` where `test` holds, on
+    /// points `CLEAR_SAMPLE` apart (at most 64 × 64).
+    fn face_share(&self, x: f64, y: f64, test: impl Fn(f64, f64) -> bool) -> f64 {
+        let h = self.cell;
         let k = ((h / CLEAR_SAMPLE).ceil() as usize).clamp(1, 64);
         let step = h / k as f64;
         let offset = |a: usize| -0.5 * h + (a as f64 + 0.5) * step;
         let hits = (0..k)
             .flat_map(|a| (0..k).map(move |b| (a, b)))
-            .filter(|&(a, b)| inside(x + offset(a), y + offset(b)))
+            .filter(|&(a, b)| test(x + offset(a), y + offset(b)))
             .count();
         hits as f64 / (k * k) as f64
+    }
+
+    /// The share of a burning column's slag left to run into the kerf (`slag_runoff`): none
+    /// inside the stream's reach or, with `slag_ahead_blown_out`, ahead of the jet's axis —
+    /// by the column's centre (`outside` it is outside the reach), or with `clear_by_share` by
+    /// the share of its top face, so that the split is resolved to `CLEAR_SAMPLE` on every
+    /// grid.
+    fn slag_left(&self, jet: &Jet, x: f64, y: f64, outside: bool) -> f64 {
+        let p = &self.params;
+        if !p.slag_runoff {
+            return 0.0;
+        }
+        let left_at = |px: f64| !(p.slag_ahead_blown_out && px > jet.x);
+        if !p.clear_by_share {
+            return if outside && left_at(x) { 1.0 } else { 0.0 };
+        }
+        self.face_share(x, y, |px, py| {
+            left_at(px) && !self.point_in_reach(jet, px, py)
+        })
     }
 
     /// Advances the oxidation and the kerf by `dt` s, after a thermal step.
@@ -711,14 +750,15 @@ impl Kerf {
                     continue;
                 }
                 let left = 1.0 - self.burnt.get(i).copied().unwrap_or(1.0);
+                let outside = !self.in_reach(jet, x, y, phi);
                 let burning = Burning {
                     ix,
                     iy,
                     iz,
                     i,
                     db: (rate * self.oxidation_factor(phi)).min(left),
-                    outside: !self.in_reach(jet, x, y, phi),
-                    ahead: x > jet.x,
+                    outside,
+                    stays: self.slag_left(jet, x, y, outside),
                 };
                 if limited {
                     front.push(burning);
@@ -760,7 +800,7 @@ impl Kerf {
             i,
             db,
             outside,
-            ahead,
+            stays,
         } = b;
         if db <= 0.0 || plate.is_open(i) {
             return;
@@ -822,12 +862,11 @@ impl Kerf {
             self.open(plate, i);
             return;
         }
-        let stays = outside && !(p.slag_ahead_blown_out && ahead);
-        if p.slag_runoff && stays && slag > 0.0 {
+        if stays > 0.0 && slag > 0.0 {
             // Outside the stream's reach, and not in its path, the slag is not blown out: it
             // runs into the kerf.
-            let left = self.run_down(plate, (ix, iy, iz), slag / db, db, SLAG_SWELL);
-            self.slag_heat += left * db * cell_mass;
+            let left = self.run_down(plate, (ix, iy, iz), slag / db, db * stays, SLAG_SWELL);
+            self.slag_heat += (left * stays * db + slag * (1.0 - stays)) * cell_mass;
         } else {
             self.slag_heat += slag * cell_mass;
         }
@@ -938,8 +977,9 @@ impl Kerf {
 
     /// A parcel of melt (or slag) leaving cell `(ix, iy, iz)`: `fraction` of a cell's mass at
     /// specific enthalpy `e` (J/kg). It creeps `creep_back` along the kerf, behind the torch,
-    /// and runs down the kerf wall there, giving each layer's wall `1 − exp(−dz/chill_length)`
-    /// of its enthalpy excess; where it falls below the freezing point it freezes, `swell` times
+    /// and runs down the kerf wall there — from the layer below its own, or with
+    /// `descent_from_mid_layer` from the middle of its own — giving each layer's wall
+    /// `1 − exp(−dz/chill_length)` of its enthalpy excess (half a layer's in its own); where it falls below the freezing point it freezes, `swell` times
     /// the volume of the steel it came from ([`deposit`](Self::deposit)). Returns the specific
     /// enthalpy it still holds when it freezes or drains off the bottom.
     fn run_down(
@@ -958,10 +998,17 @@ impl Kerf {
         let Some(sx) = ix.checked_sub((p.creep_back / plate.params().cell).round() as usize) else {
             return e;
         };
-        for jz in iz + 1..nz {
+        // From the middle of its own layer the parcel passes half of it.
+        let (first, half_chill) = if p.descent_from_mid_layer {
+            (iz, (-0.5 * plate.dz() / p.chill_length).exp())
+        } else {
+            (iz + 1, chill)
+        };
+        for jz in first..nz {
             let Some((w, e_wall)) = self.kerf_wall(plate, sx, jz, toward_middle) else {
                 continue; // nothing to touch in this layer: it falls freely
             };
+            let chill = if jz == iz { half_chill } else { chill };
             let lost = (e - e_wall) * (1.0 - chill);
             e -= lost;
             plate.add_energy(w, lost * fraction);
@@ -1180,13 +1227,26 @@ impl Kerf {
     /// weights): a plug as long as the frozen melt, not the width of one station's cells,
     /// which alternates by a cell where the kerf's width is not a whole number of them.
     fn sealed_at_inspection(&self, plate: &Plate, ix: usize) -> bool {
+        self.inspection_bridges(plate, ix)
+            .any(|(held, skin)| held >= skin)
+    }
+
+    /// The frozen melt held at station `ix` and the skin that bridges its final kerf, m³, for
+    /// each window of layers whose gap is open there ([`sealed_at_inspection`]).
+    ///
+    /// [`sealed_at_inspection`]: Self::sealed_at_inspection
+    fn inspection_bridges<'a>(
+        &'a self,
+        plate: &'a Plate,
+        ix: usize,
+    ) -> impl Iterator<Item = (f64, f64)> + 'a {
         let (nx, _, nz) = plate.dims();
         let h = plate.params().cell;
         let window = self.bridge_window(plate);
         let (reach, weight) = self.spread(h);
-        let stations = || (ix.saturating_sub(reach)..=ix + reach).filter(|&x| x < nx);
+        let stations = move || (ix.saturating_sub(reach)..=ix + reach).filter(move |&x| x < nx);
         let weights: f64 = stations().map(|x| weight(x.abs_diff(ix))).sum();
-        (0..=nz - window).any(|top| {
+        (0..=nz - window).filter_map(move |top| {
             let layers = top..top + window;
             let count = |x: usize| -> f64 {
                 Self::gaps(plate, x, layers.clone())
@@ -1195,7 +1255,7 @@ impl Kerf {
                     .sum::<usize>() as f64
             };
             if count(ix) == 0.0 {
-                return false;
+                return None;
             }
             let cells = stations()
                 .map(|x| weight(x.abs_diff(ix)) * count(x))
@@ -1203,8 +1263,29 @@ impl Kerf {
                 / weights;
             let skin = cells / window as f64 * h * h * self.params.bridge_skin;
             let held: f64 = layers.filter_map(|lz| self.frozen.get(lz * nx + ix)).sum();
-            held >= skin
+            Some((held, skin))
         })
+    }
+
+    /// How near each station between `x_start` and `x_end` (m) along the centre row is to
+    /// being sealed at inspection: the largest ratio, over windows of layers, of the frozen
+    /// melt held there to the skin that bridges its final kerf (≥ 1 seals, with
+    /// `seal_at_inspection`; 0 where no gap is open). A probe of where a re-seal's threshold
+    /// is crossed along the path (SIM_STATUS.md, session 13); it is computed whether or not
+    /// `seal_at_inspection` is set.
+    pub fn bridge_margins(&self, plate: &Plate, x_start: f64, x_end: f64) -> Vec<f64> {
+        let row = plate.center_row();
+        (0..plate.dims().0)
+            .filter(|&ix| {
+                let (x, _) = plate.cell_center(ix, row);
+                x >= x_start && x <= x_end
+            })
+            .map(|ix| {
+                self.inspection_bridges(plate, ix)
+                    .map(|(held, skin)| held / skin)
+                    .fold(0.0, f64::max)
+            })
+            .collect()
     }
 
     /// Whether any steel left on the plate is still at the melting point (runoff may follow).
@@ -1467,6 +1548,48 @@ mod tests {
         Ok(())
     }
 
+    /// A parcel runs down the wall from the layer below its own, or with
+    /// `descent_from_mid_layer` from the middle of its own: over a hot wall it drains with
+    /// the wall's enthalpy plus its excess times `exp(−depth passed / chill_length)`, and
+    /// only in the second case does its own layer's wall take heat.
+    #[test]
+    fn a_parcel_runs_down_from_the_middle_of_its_own_layer() -> Result<(), SimError> {
+        let wall = 1450.0; // above the freezing point: nothing freezes, it drains
+        for mid in [false, true] {
+            let mut plate = kerf_plate(4, 0.0127, |_, _| wall)?;
+            let params = KerfParams {
+                descent_from_mid_layer: mid,
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            let (nx, c, dz) = (plate.dims().0, plate.center_row(), plate.dz());
+            let (e0, ew) = (
+                plate.tables().enthalpy(1700.0),
+                plate.tables().enthalpy(wall),
+            );
+            let ix = nx - 1;
+            let sx = ix - (params.creep_back / plate.params().cell).round() as usize;
+            let own = plate
+                .index(sx, c + 2, 1)
+                .ok_or(SimError::InvalidParameter {
+                    field: "cell",
+                    value: 0.0,
+                    reason: "outside the test plate",
+                })?;
+            let before = plate.enthalpy_at(own);
+            let left = kerf.run_down(&mut plate, (ix, c, 1), e0, 1.0, 1.0);
+            let passed = if mid { 2.5 * dz } else { 2.0 * dz };
+            let expected = ew + (e0 - ew) * (-passed / params.chill_length).exp();
+            assert!(
+                (left - expected).abs() < 1e-9 * e0,
+                "{left} against {expected}"
+            );
+            assert_eq!(kerf.frozen_volume(), 0.0);
+            assert_eq!(plate.enthalpy_at(own) > before, mid);
+        }
+        Ok(())
+    }
+
     /// With `seal_at_inspection` the same runoff over cold walls closes no cell during the
     /// cut — its frozen melt all stays collected — and the inspected plate is sealed where
     /// the default seals it.
@@ -1526,11 +1649,18 @@ mod tests {
         assert!(by_station.iter().step_by(2).all(|&s| !s), "{by_station:?}");
         assert!(by_station.iter().skip(1).step_by(2).all(|&s| s));
         assert!((lo..=hi).all(|ix| kerf.sealed_at_inspection(&plate, ix)));
+        // The margin is the melt held against the mean gap's skin: 3.6 / 3.5.
+        let row = plate.center_row();
+        let (x_lo, x_hi) = (plate.cell_center(lo, row).0, plate.cell_center(hi, row).0);
+        let margins = |kerf: &Kerf| kerf.bridge_margins(&plate, x_lo, x_hi);
+        assert_eq!(margins(&kerf).len(), hi - lo + 1);
+        assert!(margins(&kerf).iter().all(|m| (m - 3.6 / 3.5).abs() < 1e-9));
         // A third less melt bridges none of it.
         for v in kerf.frozen.iter_mut() {
             *v *= 2.0 / 3.0;
         }
         assert!((lo..=hi).all(|ix| !kerf.sealed_at_inspection(&plate, ix)));
+        assert!(margins(&kerf).iter().all(|m| (m - 2.4 / 3.5).abs() < 1e-9));
         Ok(())
     }
 
@@ -1949,24 +2079,14 @@ mod tests {
         Ok(())
     }
 
-    /// Slag of steel burnt outside the stream's reach (`slag_runoff`): it runs into the kerf
-    /// behind the torch and freezes on its cold walls, `SLAG_SWELL` times the steel's volume,
-    /// and the plate still gains the reaction heat less what leaves; inside the reach, ahead
-    /// of the jet's axis with `slag_ahead_blown_out`, or without the switch, it leaves with
-    /// its heat and nothing freezes.
+    /// Slag of steel burnt outside the stream's reach (`slag_runoff`): the share that stays
+    /// runs into the kerf behind the torch and freezes on its cold walls, `SLAG_SWELL` times
+    /// the steel's volume, and the plate still gains the reaction heat less what leaves; the
+    /// rest leaves with its heat and nothing of it freezes.
     #[test]
     fn slag_burnt_outside_the_streams_reach_runs_into_the_kerf() -> Result<(), SimError> {
         let db = 0.25;
-        // (slag_runoff, slag_ahead_blown_out, outside the reach, ahead of the axis)
-        let cases = [
-            (false, false, true, false),
-            (true, false, false, false),
-            (true, false, true, false),
-            (true, false, true, true),
-            (true, true, true, true),
-            (true, true, true, false),
-        ];
-        for (slag_runoff, slag_ahead_blown_out, outside, ahead) in cases {
+        for stays in [0.0, 0.5, 1.0] {
             let (mut plate, end) = kerf_ending_mid_plate()?;
             let (ix, iy) = (end + 1, plate.center_row());
             let i = plate.index(ix, iy, 0).ok_or(SimError::InvalidParameter {
@@ -1977,8 +2097,7 @@ mod tests {
             plate.set_open(i, false, Some(1200.0));
             let params = KerfParams {
                 slag_temperature: 1700.0,
-                slag_runoff,
-                slag_ahead_blown_out,
+                slag_runoff: true,
                 ..KerfParams::default()
             };
             let mut kerf = Kerf::new(params, &plate)?;
@@ -1999,8 +2118,8 @@ mod tests {
                 iz: 0,
                 i,
                 db,
-                outside,
-                ahead,
+                outside: true,
+                stays,
             };
             kerf.burn_cell(&mut plate, b, heat_per_burnt, cell_mass);
             let gained = energy(&plate) - before;
@@ -2011,16 +2130,15 @@ mod tests {
             );
             let slag = plate.tables().enthalpy(1700.0) * db * cell_mass;
             let frozen = kerf.frozen_volume();
-            if slag_runoff && outside && !(slag_ahead_blown_out && ahead) {
-                let volume = db * h * h * plate.dz() * SLAG_SWELL;
-                assert!(
-                    (frozen - volume).abs() <= 1e-12 * volume,
-                    "{frozen} of {volume}"
-                );
+            let volume = stays * db * h * h * plate.dz() * SLAG_SWELL;
+            assert!(
+                (frozen - volume).abs() <= 1e-12 * volume,
+                "{frozen} of {volume}"
+            );
+            if stays > 0.0 {
                 assert!(kerf.slag_heat() < slag, "the walls took some of its heat");
-                assert!(kerf.slag_heat() > 0.0);
+                assert!(kerf.slag_heat() > (1.0 - stays) * slag);
             } else {
-                assert_eq!(frozen, 0.0);
                 assert!((kerf.slag_heat() - slag).abs() <= 1e-9 * slag);
             }
         }
@@ -2029,6 +2147,66 @@ mod tests {
             ..KerfParams::default()
         };
         assert!(needs_temperature.validate().is_err());
+        Ok(())
+    }
+
+    /// Which share of a burning column's slag stays (`slag_left`): none without `slag_runoff`
+    /// or inside the reach; by the centre, all of it outside the reach unless the column lies
+    /// ahead of the jet's axis with `slag_ahead_blown_out`; with `clear_by_share`, the share of
+    /// the top face outside the reach and behind the axis.
+    #[test]
+    fn the_slag_left_in_the_kerf_is_what_lies_outside_the_streams_path() -> Result<(), SimError> {
+        let plate = plate()?;
+        let h = plate.params().cell;
+        let jet = Jet {
+            x: 0.005,
+            y: 0.0,
+            oxygen: true,
+        };
+        let kerf = |slag_runoff, slag_ahead_blown_out, clear_by_share| {
+            Kerf::new(
+                KerfParams {
+                    slag_temperature: 1700.0,
+                    slag_runoff,
+                    slag_ahead_blown_out,
+                    clear_by_share,
+                    ..KerfParams::default()
+                },
+                &plate,
+            )
+        };
+        // Far outside the reach, 3 mm beside the axis; ahead of it and behind it.
+        let (ahead, behind) = ((jet.x + 2e-3, 3e-3), (jet.x - 2e-3, 3e-3));
+        let off = kerf(false, false, false)?;
+        assert_eq!(off.slag_left(&jet, ahead.0, ahead.1, true), 0.0);
+        let centre = kerf(true, false, false)?;
+        assert_eq!(centre.slag_left(&jet, ahead.0, ahead.1, true), 1.0);
+        assert_eq!(
+            centre.slag_left(&jet, jet.x, 0.0, false),
+            0.0,
+            "in the reach"
+        );
+        let blown = kerf(true, true, false)?;
+        assert_eq!(blown.slag_left(&jet, ahead.0, ahead.1, true), 0.0);
+        assert_eq!(blown.slag_left(&jet, behind.0, behind.1, true), 1.0);
+        let share = kerf(true, true, true)?;
+        assert_eq!(share.slag_left(&jet, behind.0, behind.1, true), 1.0);
+        assert_eq!(share.slag_left(&jet, ahead.0, ahead.1, true), 0.0);
+        assert_eq!(
+            share.slag_left(&jet, jet.x - h, 0.0, false),
+            0.0,
+            "in the reach"
+        );
+        // A column centred on the axis, beside the reach, is half behind it.
+        let half = share.slag_left(&jet, jet.x, 3e-3, true);
+        assert!((half - 0.5).abs() < 1e-12, "{half}");
+        // A column just ahead of the axis straddling the Gaussian reach's edge (radius
+        // r_j·√(2 ln 5)) keeps the share of it outside, whatever its centre says.
+        let p = KerfParams::default();
+        let edge = p.jet_radius * (2.0 * (1.0 / p.clear_level).ln()).sqrt();
+        let (x, y) = (jet.x + 0.5 * h, edge);
+        let straddling = kerf(true, false, true)?.slag_left(&jet, x, y, true);
+        assert!(straddling > 0.3 && straddling < 0.7, "{straddling}");
         Ok(())
     }
 

@@ -476,6 +476,14 @@ impl SimRig {
             .outcome(&self.plate, start, start + self.params.path_length)
     }
 
+    /// How near each station of the path is to being sealed at inspection
+    /// ([`Kerf::bridge_margins`]).
+    pub fn bridge_margins(&self) -> Vec<f64> {
+        let start = self.params.path_start;
+        self.kerf
+            .bridge_margins(&self.plate, start, start + self.params.path_length)
+    }
+
     /// Which columns are cut through (row-major `ny × nx`), for a backlit view.
     pub fn through_map(&self) -> Vec<bool> {
         let (nx, ny, nz) = self.plate.dims();
