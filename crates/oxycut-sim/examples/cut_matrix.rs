@@ -11,7 +11,7 @@
 //! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
 //! `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
-//! neither), the bridge margin along it (frozen melt held / the skin that bridges the final
+//! neither), how deep the kerf is open along it, the bridge margin (frozen melt held / the skin that bridges the final
 //! kerf, ≥ 1 seals at inspection), where its runoff froze, layer by layer from the top, and
 //! which faces it left.
 use oxycut::session::{Conditioning, OpenLoop};
@@ -96,6 +96,7 @@ fn main() {
             "slag_ahead_blown_out" => k2.slag_ahead_blown_out = x > 0.0,
             "seal_at_inspection" => k2.seal_at_inspection = x > 0.0,
             "descent_from_mid_layer" => k2.descent_from_mid_layer = x > 0.0,
+            "exact_bridge_depth" => k2.exact_bridge_depth = x > 0.0,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {
@@ -165,8 +166,15 @@ fn main() {
                                         .chunks(tenth)
                                         .map(|c| format!("{:.2}", c.iter().sum::<f64>() / c.len() as f64))
                                         .collect();
+                                    // How deep the kerf is open, per tenth of the path, mm.
+                                    let st = &r.outcome.stations;
+                                    let depths: Vec<String> = st
+                                        .chunks(st.len().div_ceil(10).max(1))
+                                        .map(|c| format!("{:.1}", c.iter().map(|s| s.depth).sum::<f64>() / c.len() as f64 * 1e3))
+                                        .collect();
                                     format!(
-                                        "\n    {stations}\n    bridge margin by tenth of the path: {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g",
+                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path: {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g",
+                                        depths.join(" "),
                                         margins.join(" "),
                                         frozen.join(" "),
                                         f.front * 1e9,

@@ -217,6 +217,14 @@ pub struct KerfParams {
     /// `dz` of wall — 1.6 mm on the default ½ in grid, 0.8 mm halved — and lets the coarser
     /// grid's melt freeze that much deeper, in the bridge's window.
     pub descent_from_mid_layer: bool,
+    /// Whether, with `seal_at_inspection`, the bridge's window is exactly `bridge_depth` (or
+    /// `bridge_skin`) deep (default false: `⌈depth/dz⌉` whole layers). The plate's layers are
+    /// its thickness over a whole number, so a depth meant as whole layers on one grid is
+    /// not on another: 2.38 mm is 3 layers of 1.15 mm — 3.46 mm — on a ½ in plate with
+    /// 1.19 mm layers asked for, and the frozen melt a window holds grows with its depth
+    /// (SIM_STATUS.md, session 13). With it the window ends at a layer's bottom, and its top
+    /// layer counts by the share of it inside the depth, in the melt held and in the mean gap.
+    pub exact_bridge_depth: bool,
 }
 
 impl Default for KerfParams {
@@ -250,6 +258,7 @@ impl Default for KerfParams {
             slag_ahead_blown_out: false,
             seal_at_inspection: false,
             descent_from_mid_layer: false,
+            exact_bridge_depth: false,
         }
     }
 }
@@ -409,6 +418,10 @@ pub struct Station {
     pub width: f64,
     /// Whether the kerf was re-sealed here by frozen melt.
     pub sealed: bool,
+    /// How deep the kerf is open from the top on the path, m: the plate's thickness where it
+    /// is open through every layer, whether or not frozen melt bridges it at inspection.
+    /// A station that is not through for want of depth failed to penetrate, not re-sealed.
+    pub depth: f64,
 }
 
 /// The cut as inspected after cooling (paper §7, Fig. 7: backlit plates).
@@ -1177,14 +1190,18 @@ impl Kerf {
     /// The layers a bridge pools its frozen melt over: `⌈depth/dz⌉`, the depth `bridge_depth`
     /// or else `bridge_skin`.
     fn bridge_window(&self, plate: &Plate) -> usize {
+        let nz = plate.dims().2;
+        ((self.bridge_depth() / plate.dz() - 1e-9).ceil().max(1.0) as usize).min(nz)
+    }
+
+    /// How deep the bridge's window is, m: `bridge_depth`, or `bridge_skin` without one.
+    fn bridge_depth(&self) -> f64 {
         let p = &self.params;
-        let depth = if p.bridge_depth > 0.0 {
+        if p.bridge_depth > 0.0 {
             p.bridge_depth
         } else {
             p.bridge_skin
-        };
-        let nz = plate.dims().2;
-        ((depth / plate.dz() - 1e-9).ceil().max(1.0) as usize).min(nz)
+        }
     }
 
     /// Whether the frozen melt of station `jx` over `layers` bridges the kerf there: the open
@@ -1246,23 +1263,35 @@ impl Kerf {
         let (reach, weight) = self.spread(h);
         let stations = move || (ix.saturating_sub(reach)..=ix + reach).filter(move |&x| x < nx);
         let weights: f64 = stations().map(|x| weight(x.abs_diff(ix))).sum();
+        // With `exact_bridge_depth` the window's top layer counts by the share of it inside
+        // the depth, so that the window ends at a layer's bottom and is exactly that deep.
+        let top_share = if self.params.exact_bridge_depth {
+            (self.bridge_depth() / plate.dz() - (window - 1) as f64).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let share = move |top: usize, lz: usize| if lz == top { top_share } else { 1.0 };
+        let layers_deep = (window - 1) as f64 + top_share;
         (0..=nz - window).filter_map(move |top| {
             let layers = top..top + window;
+            let gaps = |x: usize| Self::gaps(plate, x, layers.clone());
             let count = |x: usize| -> f64 {
-                Self::gaps(plate, x, layers.clone())
-                    .iter()
-                    .map(Vec::len)
-                    .sum::<usize>() as f64
+                (top..)
+                    .zip(gaps(x))
+                    .map(|(lz, gap)| share(top, lz) * gap.len() as f64)
+                    .sum()
             };
-            if count(ix) == 0.0 {
+            if gaps(ix).iter().all(Vec::is_empty) {
                 return None;
             }
             let cells = stations()
                 .map(|x| weight(x.abs_diff(ix)) * count(x))
                 .sum::<f64>()
                 / weights;
-            let skin = cells / window as f64 * h * h * self.params.bridge_skin;
-            let held: f64 = layers.filter_map(|lz| self.frozen.get(lz * nx + ix)).sum();
+            let skin = cells / layers_deep * h * h * self.params.bridge_skin;
+            let held: f64 = layers
+                .filter_map(|lz| self.frozen.get(lz * nx + ix).map(|v| share(top, lz) * v))
+                .sum();
             Some((held, skin))
         })
     }
@@ -1323,11 +1352,15 @@ impl Kerf {
                     } else {
                         0.0
                     };
+                    let open = (0..nz)
+                        .map_while(|iz| plate.index(ix, row, iz).filter(|&i| plate.is_open(i)))
+                        .count();
                     Station {
                         x,
                         through: cut,
                         width,
                         sealed: late || sealed(ix, row),
+                        depth: open as f64 * plate.dz(),
                     }
                 })
             })
@@ -1661,6 +1694,76 @@ mod tests {
         }
         assert!((lo..=hi).all(|ix| !kerf.sealed_at_inspection(&plate, ix)));
         assert!(margins(&kerf).iter().all(|m| (m - 2.4 / 3.5).abs() < 1e-9));
+        Ok(())
+    }
+
+    /// With `exact_bridge_depth` the window is as deep as asked, not a whole number of
+    /// layers: melt spread evenly over the layers of a kerf 3 cells wide, 4 mm deep windows
+    /// on 3.175 mm layers hold `4 / 3.175` layers' worth of it against the same skin, where
+    /// the two whole layers hold twice a layer's.
+    #[test]
+    fn an_exact_bridge_depth_holds_the_melt_of_that_depth() -> Result<(), SimError> {
+        let plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
+        let (nx, dz, h) = (plate.dims().0, plate.dz(), plate.params().cell);
+        let row = plate.center_row();
+        let (x_lo, x_hi) = (
+            plate.cell_center(2, row).0,
+            plate.cell_center(nx - 3, row).0,
+        );
+        for exact in [false, true] {
+            let params = KerfParams {
+                seal_at_inspection: true,
+                bridge_depth: 4e-3,
+                exact_bridge_depth: exact,
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            // Per layer and station, 0.75 of the skin that bridges 3 cells.
+            let skin = 3.0 * h * h * params.bridge_skin;
+            for v in kerf.frozen.iter_mut() {
+                *v = 0.75 * skin;
+            }
+            let expected = if exact { 0.75 * 4e-3 / dz } else { 1.5 };
+            let margins = kerf.bridge_margins(&plate, x_lo, x_hi);
+            assert!(!margins.is_empty());
+            assert!(
+                margins.iter().all(|m| (m - expected).abs() < 1e-9),
+                "{margins:?} against {expected}"
+            );
+            let sealed = (2..nx - 2).all(|ix| kerf.sealed_at_inspection(&plate, ix));
+            assert_eq!(sealed, !exact, "0.94 of the skin does not seal");
+        }
+        Ok(())
+    }
+
+    /// A station's depth is how far down its centre column is open: the thickness through a
+    /// kerf, two layers where only the top two are open, none on uncut steel.
+    #[test]
+    fn a_station_reports_how_deep_its_kerf_is_open() -> Result<(), SimError> {
+        let mut plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
+        let (nx, row, dz) = (plate.dims().0, plate.center_row(), plate.dz());
+        for iz in 2..4 {
+            if let Some(i) = plate.index(3, row, iz) {
+                plate.set_open(i, false, Some(600.0));
+            }
+        }
+        for iz in 0..4 {
+            if let Some(i) = plate.index(5, row, iz) {
+                plate.set_open(i, false, Some(600.0));
+            }
+        }
+        let kerf = Kerf::new(KerfParams::default(), &plate)?;
+        let out = kerf.outcome(&plate, 0.0, 1.0);
+        assert_eq!(out.stations.len(), nx);
+        for (ix, st) in out.stations.iter().enumerate() {
+            let depth = match ix {
+                3 => 2.0 * dz,
+                5 => 0.0,
+                _ => 4.0 * dz,
+            };
+            assert!((st.depth - depth).abs() < 1e-12, "{ix}: {}", st.depth);
+            assert_eq!(st.through, depth > 3.0 * dz);
+        }
         Ok(())
     }
 
