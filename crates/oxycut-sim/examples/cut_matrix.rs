@@ -160,11 +160,22 @@ fn main() {
                                     let f = r.runoff_faces;
                                     // The bridge margin (held / needed at inspection) per
                                     // tenth of the path: where a re-seal's threshold is crossed.
-                                    let m = &r.bridge_margins;
-                                    let tenth = m.len().div_ceil(10).max(1);
-                                    let margins: Vec<String> = m
+                                    // With the melt held and the skin needed, per mm of path.
+                                    let b = &r.bridges;
+                                    let tenth = b.len().div_ceil(10).max(1);
+                                    let per_mm = 1e6 / p.rig.plate.cell;
+                                    let margins: Vec<String> = b
                                         .chunks(tenth)
-                                        .map(|c| format!("{:.2}", c.iter().sum::<f64>() / c.len() as f64))
+                                        .map(|c| {
+                                            let n = c.len() as f64;
+                                            let mean = |f: &dyn Fn(&oxycut_sim::kerf::Bridge) -> f64| c.iter().map(f).sum::<f64>() / n;
+                                            format!(
+                                                "{:.2} ({:.1}/{:.1})",
+                                                mean(&|b| b.margin()),
+                                                mean(&|b| b.held) * per_mm,
+                                                mean(&|b| b.skin) * per_mm
+                                            )
+                                        })
                                         .collect();
                                     // How deep the kerf is open, per tenth of the path, mm.
                                     let st = &r.outcome.stations;
@@ -173,7 +184,7 @@ fn main() {
                                         .map(|c| format!("{:.1}", c.iter().map(|s| s.depth).sum::<f64>() / c.len() as f64 * 1e3))
                                         .collect();
                                     format!(
-                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path: {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g",
+                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path (held / skin, mm² per mm): {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g",
                                         depths.join(" "),
                                         margins.join(" "),
                                         frozen.join(" "),

@@ -233,8 +233,8 @@ pub struct RunResult {
     /// ([`crate::kerf::Kerf::burnt_outside_reach`]).
     pub burnt_outside_reach: f64,
     /// Per station of the path, the frozen melt held against the skin that bridges the
-    /// final kerf ([`crate::kerf::Kerf::bridge_margins`]; ≥ 1 seals at inspection).
-    pub bridge_margins: Vec<f64>,
+    /// final kerf ([`crate::kerf::Kerf::bridges`]; a margin ≥ 1 seals at inspection).
+    pub bridges: Vec<crate::kerf::Bridge>,
 }
 
 /// Runs one cut of the experiment (paper §7) on a fresh plate of `thickness_in` inches.
@@ -560,7 +560,7 @@ fn finish(
     let a_max = params.session.control.a_max;
     let steady = steadiness(&control, a_max);
     let outcome = rig.finish()?;
-    let bridge_margins = rig.bridge_margins();
+    let bridges = rig.bridges();
     // The path runs along +x from `margin`; stations past the arc length reached 2 s in.
     let kerf_width_cv_2s = CutOutcome {
         stations: outcome
@@ -614,7 +614,7 @@ fn finish(
         frozen_by_layer: rig.kerf().frozen_by_layer(),
         burnt_mass: rig.kerf().burnt_mass(),
         burnt_outside_reach: rig.kerf().burnt_outside_reach(),
-        bridge_margins,
+        bridges,
     })
 }
 

@@ -424,6 +424,27 @@ pub struct Station {
     pub depth: f64,
 }
 
+/// The frozen melt a station holds in a window of layers and the skin that bridges its kerf
+/// there ([`Kerf::bridges`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Bridge {
+    /// Frozen melt collected in the window, m³.
+    pub held: f64,
+    /// The skin `bridge_skin` thick across the window's mean gap, one station long, m³.
+    pub skin: f64,
+}
+
+impl Bridge {
+    /// `held / skin`: at least 1 bridges the kerf (0 with no gap to bridge).
+    pub fn margin(&self) -> f64 {
+        if self.skin > 0.0 {
+            self.held / self.skin
+        } else {
+            0.0
+        }
+    }
+}
+
 /// The cut as inspected after cooling (paper §7, Fig. 7: backlit plates).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CutOutcome {
@@ -1297,12 +1318,12 @@ impl Kerf {
     }
 
     /// How near each station between `x_start` and `x_end` (m) along the centre row is to
-    /// being sealed at inspection: the largest ratio, over windows of layers, of the frozen
-    /// melt held there to the skin that bridges its final kerf (≥ 1 seals, with
-    /// `seal_at_inspection`; 0 where no gap is open). A probe of where a re-seal's threshold
-    /// is crossed along the path (SIM_STATUS.md, session 13); it is computed whether or not
-    /// `seal_at_inspection` is set.
-    pub fn bridge_margins(&self, plate: &Plate, x_start: f64, x_end: f64) -> Vec<f64> {
+    /// being sealed at inspection: of its windows of layers, the one whose frozen melt comes
+    /// nearest the skin that bridges its final kerf (a margin ≥ 1 seals, with
+    /// `seal_at_inspection`; none held where no gap is open). A probe of where a re-seal's
+    /// threshold is crossed along the path (SIM_STATUS.md, session 13); it is computed
+    /// whether or not `seal_at_inspection` is set.
+    pub fn bridges(&self, plate: &Plate, x_start: f64, x_end: f64) -> Vec<Bridge> {
         let row = plate.center_row();
         (0..plate.dims().0)
             .filter(|&ix| {
@@ -1311,8 +1332,14 @@ impl Kerf {
             })
             .map(|ix| {
                 self.inspection_bridges(plate, ix)
-                    .map(|(held, skin)| held / skin)
-                    .fold(0.0, f64::max)
+                    .map(|(held, skin)| Bridge { held, skin })
+                    .fold(Bridge::default(), |best, b| {
+                        if b.margin() > best.margin() {
+                            b
+                        } else {
+                            best
+                        }
+                    })
             })
             .collect()
     }
@@ -1685,7 +1712,12 @@ mod tests {
         // The margin is the melt held against the mean gap's skin: 3.6 / 3.5.
         let row = plate.center_row();
         let (x_lo, x_hi) = (plate.cell_center(lo, row).0, plate.cell_center(hi, row).0);
-        let margins = |kerf: &Kerf| kerf.bridge_margins(&plate, x_lo, x_hi);
+        let margins = |kerf: &Kerf| -> Vec<f64> {
+            kerf.bridges(&plate, x_lo, x_hi)
+                .iter()
+                .map(Bridge::margin)
+                .collect()
+        };
         assert_eq!(margins(&kerf).len(), hi - lo + 1);
         assert!(margins(&kerf).iter().all(|m| (m - 3.6 / 3.5).abs() < 1e-9));
         // A third less melt bridges none of it.
@@ -1724,7 +1756,11 @@ mod tests {
                 *v = 0.75 * skin;
             }
             let expected = if exact { 0.75 * 4e-3 / dz } else { 1.5 };
-            let margins = kerf.bridge_margins(&plate, x_lo, x_hi);
+            let margins: Vec<f64> = kerf
+                .bridges(&plate, x_lo, x_hi)
+                .iter()
+                .map(Bridge::margin)
+                .collect();
             assert!(!margins.is_empty());
             assert!(
                 margins.iter().all(|m| (m - expected).abs() < 1e-9),

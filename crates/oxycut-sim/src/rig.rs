@@ -477,11 +477,11 @@ impl SimRig {
     }
 
     /// How near each station of the path is to being sealed at inspection
-    /// ([`Kerf::bridge_margins`]).
-    pub fn bridge_margins(&self) -> Vec<f64> {
+    /// ([`Kerf::bridges`]).
+    pub fn bridges(&self) -> Vec<crate::kerf::Bridge> {
         let start = self.params.path_start;
         self.kerf
-            .bridge_margins(&self.plate, start, start + self.params.path_length)
+            .bridges(&self.plate, start, start + self.params.path_length)
     }
 
     /// Which columns are cut through (row-major `ny × nx`), for a backlit view.
