@@ -225,6 +225,12 @@ pub struct KerfParams {
     /// (SIM_STATUS.md, session 13). With it the window ends at a layer's bottom, and its top
     /// layer counts by the share of it inside the depth, in the melt held and in the mean gap.
     pub exact_bridge_depth: bool,
+    /// Whether, with `seal_at_inspection`, the gap the bridge must span counts what has
+    /// burnt or run off of its two wall cells (default false: whole open cells). A kerf's
+    /// width on the grid is a whole number of cells — 11 cells, 4.13 mm, on 0.375 mm cells
+    /// where 0.25 mm cells give 15, 3.75 mm, for the same slow ½ in cut (SIM_STATUS.md,
+    /// session 13) — while the part-burnt walls hold the rest of it.
+    pub sub_cell_gap: bool,
 }
 
 impl Default for KerfParams {
@@ -259,6 +265,7 @@ impl Default for KerfParams {
             seal_at_inspection: false,
             descent_from_mid_layer: false,
             exact_bridge_depth: false,
+            sub_cell_gap: false,
         }
     }
 }
@@ -1259,6 +1266,18 @@ impl Kerf {
             .collect()
     }
 
+    /// What of the gap's two wall cells in layer `lz` at station `jx` has burnt or run off, in
+    /// cells (`sub_cell_gap`): the first solid cell on each side of the middle row's gap.
+    fn burnt_walls(&self, plate: &Plate, jx: usize, lz: usize) -> f64 {
+        let ny = plate.dims().1;
+        let c = plate.center_row();
+        let solid = |y: usize| plate.index(jx, y, lz).filter(|&j| !plate.is_open(j));
+        let burnt = |j: usize| self.burnt.get(j).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+        let up = (c..ny).find_map(solid);
+        let down = (0..c).rev().find_map(solid);
+        up.map_or(0.0, burnt) + down.map_or(0.0, burnt)
+    }
+
     /// With `seal_at_inspection`, whether the frozen melt collected at station `ix` over the
     /// whole cut bridges its final kerf in some window of layers. The gap it must bridge is
     /// the kerf's mean over the same `freeze_spread` the melt spread over (triangular
@@ -1299,7 +1318,14 @@ impl Kerf {
             let count = |x: usize| -> f64 {
                 (top..)
                     .zip(gaps(x))
-                    .map(|(lz, gap)| share(top, lz) * gap.len() as f64)
+                    .map(|(lz, gap)| {
+                        let walls = if self.params.sub_cell_gap {
+                            self.burnt_walls(plate, x, lz)
+                        } else {
+                            0.0
+                        };
+                        share(top, lz) * (gap.len() as f64 + walls)
+                    })
                     .sum()
             };
             if gaps(ix).iter().all(Vec::is_empty) {
@@ -1768,6 +1794,51 @@ mod tests {
             );
             let sealed = (2..nx - 2).all(|ix| kerf.sealed_at_inspection(&plate, ix));
             assert_eq!(sealed, !exact, "0.94 of the skin does not seal");
+        }
+        Ok(())
+    }
+
+    /// With `sub_cell_gap` the gap counts what burnt of its wall cells: walls half burnt on
+    /// both sides of a 3-cell kerf make a 4-cell gap, and the same melt bridges ¾ of it.
+    #[test]
+    fn a_sub_cell_gap_counts_its_part_burnt_walls() -> Result<(), SimError> {
+        let plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
+        let (nx, _, nz) = plate.dims();
+        let (h, row) = (plate.params().cell, plate.center_row());
+        let (x_lo, x_hi) = (
+            plate.cell_center(2, row).0,
+            plate.cell_center(nx - 3, row).0,
+        );
+        for sub_cell_gap in [false, true] {
+            let params = KerfParams {
+                seal_at_inspection: true,
+                sub_cell_gap,
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            let skin = 3.0 * h * h * params.bridge_skin;
+            for v in kerf.frozen.iter_mut() {
+                *v = skin;
+            }
+            for (ix, iz) in (0..nx).flat_map(|ix| (0..nz).map(move |iz| (ix, iz))) {
+                for iy in [row - 2, row + 2] {
+                    if let Some(j) = plate.index(ix, iy, iz) {
+                        if let Some(b) = kerf.burnt.get_mut(j) {
+                            *b = 0.5;
+                        }
+                    }
+                }
+            }
+            let expected = if sub_cell_gap { 0.75 } else { 1.0 };
+            let margins: Vec<f64> = kerf
+                .bridges(&plate, x_lo, x_hi)
+                .iter()
+                .map(Bridge::margin)
+                .collect();
+            assert!(
+                margins.iter().all(|m| (m - expected).abs() < 1e-9),
+                "{margins:?} against {expected}"
+            );
         }
         Ok(())
     }
