@@ -98,6 +98,7 @@ fn main() {
             "descent_from_mid_layer" => k2.descent_from_mid_layer = x > 0.0,
             "exact_bridge_depth" => k2.exact_bridge_depth = x > 0.0,
             "sub_cell_gap" => k2.sub_cell_gap = x > 0.0,
+            "quadratic_face" => k2.quadratic_face = x > 0.0,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {

@@ -231,6 +231,12 @@ pub struct KerfParams {
     /// where 0.25 mm cells give 15, 3.75 mm, for the same slow ½ in cut (SIM_STATUS.md,
     /// session 13) — while the part-burnt walls hold the rest of it.
     pub sub_cell_gap: bool,
+    /// Whether, with `physical_runoff`, the wall's face temperature that runoff and slag meet
+    /// is extrapolated from the first three wall cells (a quadratic; default false: a line
+    /// through two). Beside a kerf the wall is heated at its face and the profile into it
+    /// curves, so the line reads the face colder the coarser the cells, and the melt freezes
+    /// sooner on a coarse grid.
+    pub quadratic_face: bool,
 }
 
 impl Default for KerfParams {
@@ -266,6 +272,7 @@ impl Default for KerfParams {
             descent_from_mid_layer: false,
             exact_bridge_depth: false,
             sub_cell_gap: false,
+            quadratic_face: false,
         }
     }
 }
@@ -1145,15 +1152,23 @@ impl Kerf {
         if !self.params.physical_runoff {
             return Some((w, plate.enthalpy_at(w)));
         }
-        let beyond = match side {
+        let beyond = |y: usize| match side {
             std::cmp::Ordering::Less => y.checked_sub(1),
             _ => (y + 1 < ny).then_some(y + 1),
         };
         let t1 = plate.temperature_at(w);
-        let t2 = beyond
+        let second = beyond(y).and_then(solid);
+        let t2 = second.map_or(t1, |(_, j)| plate.temperature_at(j));
+        let third = second
+            .and_then(|(y2, _)| beyond(y2))
             .and_then(solid)
-            .map_or(t1, |(_, j)| plate.temperature_at(j));
-        Some((w, plate.tables().enthalpy(t1 + 0.5 * (t1 - t2))))
+            .map(|(_, j)| plate.temperature_at(j));
+        let face = match third {
+            // The quadratic through the three cells' centres (h/2, 3h/2, 5h/2 inside), at 0.
+            Some(t3) if self.params.quadratic_face => (15.0 * t1 - 10.0 * t2 + 3.0 * t3) / 8.0,
+            _ => t1 + 0.5 * (t1 - t2),
+        };
+        Some((w, plate.tables().enthalpy(face)))
     }
 
     /// Frozen runoff collects in layer `iz` around station `ix`, spread along the kerf over
@@ -2471,6 +2486,34 @@ mod tests {
         let (kerf, ..) = burn_under_the_jet(everywhere, &mut hot()?)?;
         assert!(kerf.burnt_mass() > 0.0);
         assert_eq!(kerf.burnt_outside_reach(), 0.0);
+        Ok(())
+    }
+
+    /// With `quadratic_face` the wall's face temperature is the quadratic through its first
+    /// three cells: exact for a quadratic profile, which the line through two reads colder.
+    #[test]
+    fn a_quadratic_face_reads_a_curved_walls_face_exactly() -> Result<(), SimError> {
+        // 1400 °C at the face, u cells into the wall: 1400 − 200u + 40u².
+        let profile = |d: usize| {
+            let u = d as f64 - 1.5;
+            1400.0 - 200.0 * u + 40.0 * u * u
+        };
+        let plate = kerf_plate(4, 0.0127, |_, d| profile(d))?;
+        let e = |t: f64| plate.tables().enthalpy(t);
+        for (quadratic_face, face) in [(false, 1370.0), (true, 1400.0)] {
+            let kerf = Kerf::new(
+                KerfParams {
+                    physical_runoff: true,
+                    quadratic_face,
+                    ..KerfParams::default()
+                },
+                &plate,
+            )?;
+            let (_, ew) = kerf
+                .kerf_wall(&plate, 3, 1, std::cmp::Ordering::Greater)
+                .unwrap_or((0, 0.0));
+            assert!((ew - e(face)).abs() < 1e-6 * ew, "{ew} against {}", e(face));
+        }
         Ok(())
     }
 
