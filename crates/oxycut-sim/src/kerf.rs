@@ -45,8 +45,9 @@
 //!   the torch like runoff and freezes on cold walls (FeO, `SLAG_SWELL` × the steel's volume).
 //!   With `slag_ahead_blown_out` the slag of the tail ahead of the jet's axis, in the
 //!   stream's path, is blown out too; with `clear_by_share` the split is the share of each
-//!   burning cell's face outside the reach, not its centre. With `seal_at_inspection` the seal is read from all the frozen melt after the cut,
-//!   against the kerf's mean gap over `freeze_spread`, instead of closing cells during it.
+//!   burning cell's face outside the reach, not its centre. With `seal_at_inspection` the
+//!   seal is read from all the frozen melt after the cut, against the kerf's mean gap over
+//!   `freeze_spread`, instead of closing cells during it.
 //!
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
@@ -213,9 +214,10 @@ pub struct KerfParams {
     pub seal_at_inspection: bool,
     /// Whether melt and slag start down the wall from the middle of the layer they left
     /// (default false: from the layer below it, the calibrated model). A parcel leaves a cell
-    /// over its whole height, so on average from its middle; starting it one layer down skips
-    /// `dz` of wall — 1.6 mm on the default ½ in grid, 0.8 mm halved — and lets the coarser
-    /// grid's melt freeze that much deeper, in the bridge's window.
+    /// over its whole height, so on average from its middle; starting it at the layer below
+    /// skips the lower half of its own layer's wall — 0.6 mm with 1.15 mm layers, 0.4 mm with
+    /// 0.79 mm ones — so a coarser grid's melt could freeze deeper. Measured, it moves the slow ½ in
+    /// cut's seal by less than 0.01 (SIM_STATUS.md, session 13).
     pub descent_from_mid_layer: bool,
     /// Whether, with `seal_at_inspection`, the bridge's window is exactly `bridge_depth` (or
     /// `bridge_skin`) deep (default false: `⌈depth/dz⌉` whole layers). The plate's layers are
@@ -228,14 +230,16 @@ pub struct KerfParams {
     /// Whether, with `seal_at_inspection`, the gap the bridge must span counts what has
     /// burnt or run off of its two wall cells (default false: whole open cells). A kerf's
     /// width on the grid is a whole number of cells — 11 cells, 4.13 mm, on 0.375 mm cells
-    /// where 0.25 mm cells give 15, 3.75 mm, for the same slow ½ in cut (SIM_STATUS.md,
-    /// session 13) — while the part-burnt walls hold the rest of it.
+    /// where 0.25 mm cells give 15, 3.75 mm, for the same slow ½ in cut — while the part-burnt
+    /// walls hold the rest of it. Measured, they add only ≈0.1 mm to that gap (SIM_STATUS.md,
+    /// session 13).
     pub sub_cell_gap: bool,
     /// Whether, with `physical_runoff`, the wall's face temperature that runoff and slag meet
     /// is extrapolated from the first three wall cells (a quadratic; default false: a line
     /// through two). Beside a kerf the wall is heated at its face and the profile into it
-    /// curves, so the line reads the face colder the coarser the cells, and the melt freezes
-    /// sooner on a coarse grid.
+    /// curves, so the line reads the face colder the coarser the cells, and the melt could
+    /// freeze sooner on a coarse grid. Measured, it changes the slow ½ in cut's frozen melt by
+    /// 1 % on 0.375 mm cells (SIM_STATUS.md, session 13).
     pub quadratic_face: bool,
 }
 
@@ -1027,9 +1031,10 @@ impl Kerf {
     /// specific enthalpy `e` (J/kg). It creeps `creep_back` along the kerf, behind the torch,
     /// and runs down the kerf wall there — from the layer below its own, or with
     /// `descent_from_mid_layer` from the middle of its own — giving each layer's wall
-    /// `1 − exp(−dz/chill_length)` of its enthalpy excess (half a layer's in its own); where it falls below the freezing point it freezes, `swell` times
-    /// the volume of the steel it came from ([`deposit`](Self::deposit)). Returns the specific
-    /// enthalpy it still holds when it freezes or drains off the bottom.
+    /// `1 − exp(−dz/chill_length)` of its enthalpy excess (half a layer's in its own); where
+    /// it falls below the freezing point it freezes, `swell` times the volume of the steel it
+    /// came from ([`deposit`](Self::deposit)). Returns the specific enthalpy it still holds
+    /// when it freezes or drains off the bottom.
     fn run_down(
         &mut self,
         plate: &mut Plate,
