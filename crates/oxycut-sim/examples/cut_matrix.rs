@@ -11,9 +11,9 @@
 //! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
 //! `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
-//! neither), how deep the kerf is open along it, the bridge margin (frozen melt held / the skin that bridges the final
-//! kerf, ≥ 1 seals at inspection), where its runoff froze, layer by layer from the top, and
-//! which faces it left.
+//! neither), how deep the kerf is open along it, the bridge margin (frozen melt held / the
+//! skin that bridges the final kerf, ≥ 1 seals at inspection), where its runoff froze, layer
+//! by layer from the top, and which faces it left.
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
@@ -160,9 +160,9 @@ fn main() {
                                     let frozen: Vec<String> =
                                         r.frozen_by_layer.iter().map(|v| format!("{:.0}", v * 1e9)).collect();
                                     let f = r.runoff_faces;
-                                    // The bridge margin (held / needed at inspection) per
-                                    // tenth of the path: where a re-seal's threshold is crossed.
-                                    // With the melt held and the skin needed, per mm of path.
+                                    // The bridge margin per tenth of the path, with the melt
+                                    // held and the skin needed per mm of it: where a re-seal's
+                                    // threshold is crossed.
                                     let b = &r.bridges;
                                     let tenth = b.len().div_ceil(10).max(1);
                                     let per_mm = 1e6 / p.rig.plate.cell;
