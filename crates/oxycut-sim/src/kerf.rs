@@ -1723,6 +1723,16 @@ mod tests {
         Ok(())
     }
 
+    /// The bridge margins of stations `lo..=hi` along the middle row.
+    fn margins(kerf: &Kerf, plate: &Plate, lo: usize, hi: usize) -> Vec<f64> {
+        let row = plate.center_row();
+        let (x_lo, x_hi) = (plate.cell_center(lo, row).0, plate.cell_center(hi, row).0);
+        kerf.bridges(plate, x_lo, x_hi)
+            .iter()
+            .map(Bridge::margin)
+            .collect()
+    }
+
     /// A kerf whose width alternates by a cell from station to station, holding frozen melt
     /// between what the narrow and the wide stations need: one station's cells would seal
     /// every other station; read at inspection the plug bridges the mean gap, so every one.
@@ -1756,14 +1766,7 @@ mod tests {
         assert!(by_station.iter().skip(1).step_by(2).all(|&s| s));
         assert!((lo..=hi).all(|ix| kerf.sealed_at_inspection(&plate, ix)));
         // The margin is the melt held against the mean gap's skin: 3.6 / 3.5.
-        let row = plate.center_row();
-        let (x_lo, x_hi) = (plate.cell_center(lo, row).0, plate.cell_center(hi, row).0);
-        let margins = |kerf: &Kerf| -> Vec<f64> {
-            kerf.bridges(&plate, x_lo, x_hi)
-                .iter()
-                .map(Bridge::margin)
-                .collect()
-        };
+        let margins = |kerf: &Kerf| margins(kerf, &plate, lo, hi);
         assert_eq!(margins(&kerf).len(), hi - lo + 1);
         assert!(margins(&kerf).iter().all(|m| (m - 3.6 / 3.5).abs() < 1e-9));
         // A third less melt bridges none of it.
@@ -1783,11 +1786,6 @@ mod tests {
     fn an_exact_bridge_depth_holds_the_melt_of_that_depth() -> Result<(), SimError> {
         let plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
         let (nx, dz, h) = (plate.dims().0, plate.dz(), plate.params().cell);
-        let row = plate.center_row();
-        let (x_lo, x_hi) = (
-            plate.cell_center(2, row).0,
-            plate.cell_center(nx - 3, row).0,
-        );
         for exact in [false, true] {
             let params = KerfParams {
                 seal_at_inspection: true,
@@ -1802,11 +1800,7 @@ mod tests {
                 *v = 0.75 * skin;
             }
             let expected = if exact { 0.75 * 4e-3 / dz } else { 1.5 };
-            let margins: Vec<f64> = kerf
-                .bridges(&plate, x_lo, x_hi)
-                .iter()
-                .map(Bridge::margin)
-                .collect();
+            let margins = margins(&kerf, &plate, 2, nx - 3);
             assert!(!margins.is_empty());
             assert!(
                 margins.iter().all(|m| (m - expected).abs() < 1e-9),
@@ -1825,10 +1819,6 @@ mod tests {
         let plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
         let (nx, _, nz) = plate.dims();
         let (h, row) = (plate.params().cell, plate.center_row());
-        let (x_lo, x_hi) = (
-            plate.cell_center(2, row).0,
-            plate.cell_center(nx - 3, row).0,
-        );
         for sub_cell_gap in [false, true] {
             let params = KerfParams {
                 seal_at_inspection: true,
@@ -1850,11 +1840,7 @@ mod tests {
                 }
             }
             let expected = if sub_cell_gap { 0.75 } else { 1.0 };
-            let margins: Vec<f64> = kerf
-                .bridges(&plate, x_lo, x_hi)
-                .iter()
-                .map(Bridge::margin)
-                .collect();
+            let margins = margins(&kerf, &plate, 2, nx - 3);
             assert!(
                 margins.iter().all(|m| (m - expected).abs() < 1e-9),
                 "{margins:?} against {expected}"
