@@ -99,6 +99,7 @@ fn main() {
             "exact_bridge_depth" => k2.exact_bridge_depth = x > 0.0,
             "sub_cell_gap" => k2.sub_cell_gap = x > 0.0,
             "quadratic_face" => k2.quadratic_face = x > 0.0,
+            "front_at_slag_temperature" => k2.front_at_slag_temperature = x > 0.0,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {
@@ -186,7 +187,7 @@ fn main() {
                                         .map(|c| format!("{:.1}", c.iter().map(|s| s.depth).sum::<f64>() / c.len() as f64 * 1e3))
                                         .collect();
                                     format!(
-                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path (held / skin, mm² per mm): {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g",
+                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path (held / skin, mm² per mm): {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g\n    burnt through holding {:.2} MJ/kg; washed out above the slag's enthalpy {:.1} kJ",
                                         depths.join(" "),
                                         margins.join(" "),
                                         frozen.join(" "),
@@ -194,7 +195,9 @@ fn main() {
                                         f.walls * 1e9,
                                         f.floor * 1e9,
                                         f.start * 1e9,
-                                        r.burnt_outside_reach * 1e3
+                                        r.burnt_outside_reach * 1e3,
+                                        r.burnt_through_enthalpy * 1e-6,
+                                        r.front_excess_heat * 1e-3
                                     )
                                 } else {
                                     String::new()

@@ -235,6 +235,12 @@ pub struct RunResult {
     /// Per station of the path, the frozen melt held against the skin that bridges the
     /// final kerf ([`crate::kerf::Kerf::bridges`]; a margin ≥ 1 seals at inspection).
     pub bridges: Vec<crate::kerf::Bridge>,
+    /// Mean specific enthalpy of the cells when they burnt through, J/kg
+    /// ([`crate::kerf::Kerf::burnt_through_enthalpy`]).
+    pub burnt_through_enthalpy: f64,
+    /// Heat the burning cells held above the slag's enthalpy and washed out, J
+    /// ([`crate::kerf::Kerf::front_excess_heat`]).
+    pub front_excess_heat: f64,
 }
 
 /// Runs one cut of the experiment (paper §7) on a fresh plate of `thickness_in` inches.
@@ -615,6 +621,8 @@ fn finish(
         burnt_mass: rig.kerf().burnt_mass(),
         burnt_outside_reach: rig.kerf().burnt_outside_reach(),
         bridges,
+        burnt_through_enthalpy: rig.kerf().burnt_through_enthalpy(),
+        front_excess_heat: rig.kerf().front_excess_heat(),
     })
 }
 

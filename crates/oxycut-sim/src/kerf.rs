@@ -241,6 +241,18 @@ pub struct KerfParams {
     /// freeze sooner on a coarse grid. Measured, it changes the slow ½ in cut's frozen melt by
     /// 1 % on 0.375 mm cells (SIM_STATUS.md, session 13).
     pub quadratic_face: bool,
+    /// Whether, with a slag temperature, the burning steel holds no more than the slag's
+    /// enthalpy (default false: the calibrated model, unbounded). A burning cell keeps its
+    /// whole heat capacity until it burns through, over `dz / u_ox`, and its neighbours, which
+    /// take the reaction heat, heat it all that time; so it can hold far more than liquid
+    /// steel at the front's temperature — 5.8 MJ/kg on average where it burnt through, on
+    /// 0.375 mm cells, 4.3 on 0.25 mm cells (slow ½ in cut; steel at 1700 °C holds 1.41, at
+    /// the tables' 3000 °C end 2.25) — and passes it on
+    /// to the cells that burn next, a reservoir of heat that travels with the front and
+    /// whose size is set by the cell (SIM_STATUS.md, session 14). Liquid steel above the
+    /// slag's temperature in the stream is washed out with it: with this the excess of a
+    /// burning cell over the slag's enthalpy leaves with the slag, each step it burns.
+    pub front_at_slag_temperature: bool,
 }
 
 impl Default for KerfParams {
@@ -277,6 +289,7 @@ impl Default for KerfParams {
             exact_bridge_depth: false,
             sub_cell_gap: false,
             quadratic_face: false,
+            front_at_slag_temperature: false,
         }
     }
 }
@@ -311,6 +324,13 @@ impl KerfParams {
         if self.slag_runoff && self.slag_temperature <= 0.0 {
             return Err(SimError::InvalidParameter {
                 field: "slag_runoff",
+                value: 1.0,
+                reason: "needs a positive slag_temperature",
+            });
+        }
+        if self.front_at_slag_temperature && self.slag_temperature <= 0.0 {
+            return Err(SimError::InvalidParameter {
+                field: "front_at_slag_temperature",
                 value: 1.0,
                 reason: "needs a positive slag_temperature",
             });
@@ -399,6 +419,11 @@ pub struct Kerf {
     blown_out_volume: f64,
     /// Enthalpy the burnt steel carried out of the plate so far, J.
     slag_heat: f64,
+    /// Of it, what burning cells held above the slag's enthalpy (`front_at_slag_temperature`), J.
+    front_excess: f64,
+    /// Enthalpy (J) and mass (kg) of the cells when they burnt through.
+    through_enthalpy: f64,
+    through_mass: f64,
     /// Scratch: the cells burning this step (with an oxygen supply).
     front: Vec<Burning>,
 }
@@ -542,6 +567,9 @@ impl Kerf {
             burnt_outside_reach: 0.0,
             blown_out_volume: 0.0,
             slag_heat: 0.0,
+            front_excess: 0.0,
+            through_enthalpy: 0.0,
+            through_mass: 0.0,
             cell: plate.params().cell,
             front: Vec::new(),
         })
@@ -600,6 +628,24 @@ impl Kerf {
     /// [`reaction_heat`](Self::reaction_heat) less this).
     pub fn slag_heat(&self) -> f64 {
         self.slag_heat
+    }
+
+    /// Of [`slag_heat`](Self::slag_heat), what the burning cells held above the slag's
+    /// enthalpy and washed out with it, J (0 unless
+    /// [`KerfParams::front_at_slag_temperature`]).
+    pub fn front_excess_heat(&self) -> f64 {
+        self.front_excess
+    }
+
+    /// Mean specific enthalpy the burning cells held when they burnt through, J/kg (0 before
+    /// any has): what a removed cell passes on to its neighbours with a slag temperature, or
+    /// takes out without one.
+    pub fn burnt_through_enthalpy(&self) -> f64 {
+        if self.through_mass > 0.0 {
+            self.through_enthalpy / self.through_mass
+        } else {
+            0.0
+        }
     }
 
     /// Frozen runoff collected and not yet used by a seal, m³.
@@ -870,7 +916,22 @@ impl Kerf {
         let released = heat_per_burnt * db; // J per kg of this cell
         let mut heat = released;
         self.reaction_heat += released * cell_mass;
-        let e_cell = plate.enthalpy_at(i);
+        let mut e_cell = plate.enthalpy_at(i);
+        if p.front_at_slag_temperature {
+            // Steel above the slag's temperature at the front is liquid in the stream: it
+            // leaves with the slag.
+            let cap = plate.tables().enthalpy(p.slag_temperature);
+            if e_cell > cap {
+                plate.add_energy(i, cap - e_cell);
+                self.slag_heat += (e_cell - cap) * cell_mass;
+                self.front_excess += (e_cell - cap) * cell_mass;
+                e_cell = cap;
+            }
+        }
+        if through {
+            self.through_enthalpy += e_cell * cell_mass;
+            self.through_mass += cell_mass;
+        }
         // J per kg of this cell that leave the plate with the slag.
         let slag = if p.slag_temperature > 0.0 {
             let slag = plate.tables().enthalpy(p.slag_temperature) * db;
@@ -1590,6 +1651,116 @@ mod tests {
                 assert!(per_kg > 1.5 * cell, "{per_kg} J/kg, 1000 °C steel {cell}");
             }
         }
+        Ok(())
+    }
+
+    /// With `front_at_slag_temperature` a burning cell that holds more than the slag's
+    /// enthalpy gives the excess to the slag the step it burns, and nothing else changes in
+    /// the plate's balance; without it the cell keeps it (and would pass it on when it burns
+    /// through).
+    #[test]
+    fn a_burning_cell_holds_no_more_than_the_slags_enthalpy() -> Result<(), SimError> {
+        for cap in [false, true] {
+            // One column left under the jet, so no burning neighbour heats its top cell.
+            let mut plate = plate()?;
+            let n = plate.dims();
+            for i in 0..n.0 * n.1 * n.2 {
+                plate.set_open(i, true, None);
+            }
+            let (ix, iy) = plate.column_at(0.005, 0.0).unwrap_or((0, 0));
+            let top = plate.index(ix, iy, 0).unwrap_or(0);
+            let below = plate.index(ix, iy, 1).unwrap_or(0);
+            plate.set_open(top, false, Some(2500.0));
+            plate.set_open(below, false, Some(1000.0));
+            let params = KerfParams {
+                slag_temperature: 1700.0,
+                front_at_slag_temperature: cap,
+                melt: 5000.0, // nothing runs off
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            let jet = Jet {
+                x: 0.005,
+                y: 0.0,
+                oxygen: true,
+            };
+            let before = plate.total_enthalpy();
+            kerf.step(&mut plate, 1e-4, &jet)?;
+            assert!(
+                !plate.is_open(top),
+                "one short step does not burn the cell through"
+            );
+            let (slag, hot) = (
+                plate.tables().enthalpy(1700.0),
+                plate.tables().enthalpy(2500.0),
+            );
+            let h = plate.params().cell;
+            let cell_mass = crate::steel::DENSITY * h * h * plate.dz();
+            if cap {
+                assert!((plate.enthalpy_at(top) - slag).abs() < 1e-9 * slag);
+                let excess = (hot - slag) * cell_mass;
+                assert!((kerf.front_excess_heat() - excess).abs() < 1e-9 * excess);
+            } else {
+                assert!((plate.enthalpy_at(top) - hot).abs() < 1e-9 * hot);
+                assert_eq!(kerf.front_excess_heat(), 0.0);
+            }
+            let gained = plate.total_enthalpy() - before;
+            let balance = kerf.reaction_heat() - kerf.slag_heat();
+            assert!(
+                (gained - balance).abs() < 1e-9 * before,
+                "{cap}: {gained} J, {balance} J"
+            );
+        }
+        // The cap needs a slag temperature to cap at.
+        let bare = KerfParams {
+            front_at_slag_temperature: true,
+            ..KerfParams::default()
+        };
+        assert!(matches!(
+            bare.validate(),
+            Err(SimError::InvalidParameter {
+                field: "front_at_slag_temperature",
+                ..
+            })
+        ));
+        Ok(())
+    }
+
+    /// A burning column passes the enthalpy its cells held on as they burn through: the
+    /// probe reads it, and with the cap it is at most the slag's.
+    #[test]
+    fn the_burnt_through_enthalpy_is_at_most_the_slags_with_the_cap() -> Result<(), SimError> {
+        let mut held = Vec::new();
+        for cap in [false, true] {
+            let mut plate = plate()?;
+            let n = plate.dims();
+            for i in 0..n.0 * n.1 * n.2 {
+                plate.set_open(i, false, Some(1000.0));
+            }
+            let params = KerfParams {
+                slag_temperature: 1700.0,
+                front_at_slag_temperature: cap,
+                melt: 5000.0,
+                ..KerfParams::default()
+            };
+            let (kerf, gained, balance) = burn_under_the_jet(params, &mut plate)?;
+            assert!((gained - balance).abs() < 1e-9 * kerf.reaction_heat().max(1.0));
+            held.push(kerf.burnt_through_enthalpy());
+        }
+        let slag = plate()?.tables().enthalpy(1700.0);
+        let [free, capped] = held[..] else {
+            return Err(SimError::InvalidParameter {
+                field: "test",
+                value: 0.0,
+                reason: "two runs",
+            });
+        };
+        // Without conduction the reaction heat piles into the cells below: far above the slag.
+        assert!(free > 1.5 * slag, "{free} J/kg against the slag's {slag}");
+        assert!(
+            capped > 0.0 && capped <= slag * (1.0 + 1e-12),
+            "{capped} J/kg"
+        );
         Ok(())
     }
 
