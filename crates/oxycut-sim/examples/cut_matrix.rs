@@ -100,6 +100,7 @@ fn main() {
             "sub_cell_gap" => k2.sub_cell_gap = x > 0.0,
             "quadratic_face" => k2.quadratic_face = x > 0.0,
             "front_at_slag_temperature" => k2.front_at_slag_temperature = x > 0.0,
+            "reach_at_face" => k2.reach_at_face = x > 0.0,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {

@@ -253,6 +253,16 @@ pub struct KerfParams {
     /// slag's temperature in the stream is washed out with it: with this the excess of a
     /// burning cell over the slag's enthalpy leaves with the slag, each step it burns.
     pub front_at_slag_temperature: bool,
+    /// Whether the stream's reach over a melting wall cell is read at the face the melt would
+    /// leave through (default false: at the cell's centre, the calibrated model). The kerf's
+    /// front advances a column at a time; the face it exposes lies half a cell closer to the
+    /// jet than that column's centre, and the stream flowing down the front clears what melts
+    /// on that face. Read at the centre, the column just exposed ahead of the front lies
+    /// outside the reach for a moment on coarse cells, and its molten face runs off: the slow
+    /// ½ in cut's front melt was 968 mm³ on 0.375 mm cells against 722 on 0.25 mm cells, 138
+    /// of it from the front's middle (`|y| < 1 mm`), where the finer grid melted none
+    /// (SIM_STATUS.md, session 14). With `clear_by_share` the share is taken along the face.
+    pub reach_at_face: bool,
 }
 
 impl Default for KerfParams {
@@ -290,6 +300,7 @@ impl Default for KerfParams {
             sub_cell_gap: false,
             quadratic_face: false,
             front_at_slag_temperature: false,
+            reach_at_face: false,
         }
     }
 }
@@ -737,6 +748,43 @@ impl Kerf {
         self.face_share(x, y, |px, py| self.point_in_reach(jet, px, py))
     }
 
+    /// [`cleared_share`](Self::cleared_share) read at the exposed face `face` of column
+    /// `(ix, iy)` (`reach_at_face`; `face` as in `melt_and_run_off`: ahead, behind, the two
+    /// sides, above): at the face's midpoint, or with `clear_by_share` the share of points
+    /// `CLEAR_SAMPLE` apart along it. The face above is the column's top face.
+    fn cleared_face_share(
+        &self,
+        plate: &Plate,
+        jet: &Jet,
+        ix: usize,
+        iy: usize,
+        face: usize,
+    ) -> f64 {
+        let (x, y) = plate.cell_center(ix, iy);
+        let h = self.cell;
+        // The face's midpoint, and the direction along it.
+        let ((fx, fy), along) = match face {
+            0 => ((x + 0.5 * h, y), (0.0, 1.0)),
+            1 => ((x - 0.5 * h, y), (0.0, 1.0)),
+            2 => ((x, y + 0.5 * h), (1.0, 0.0)),
+            3 => ((x, y - 0.5 * h), (1.0, 0.0)),
+            _ => return self.cleared_share(plate, jet, ix, iy),
+        };
+        if !self.params.clear_by_share {
+            return if self.in_jet(jet, fx, fy) { 1.0 } else { 0.0 };
+        }
+        if !jet.oxygen {
+            return 0.0;
+        }
+        let k = ((h / CLEAR_SAMPLE).ceil() as usize).clamp(1, 64);
+        let step = h / k as f64;
+        let hits = (0..k)
+            .map(|a| -0.5 * h + (a as f64 + 0.5) * step)
+            .filter(|&s| self.point_in_reach(jet, fx + s * along.0, fy + s * along.1))
+            .count();
+        hits as f64 / k as f64
+    }
+
     /// Whether the point `(px, py)` of the surface lies inside the stream's reach: the jet's
     /// Gaussian at or above `clear_level`, or behind the front the drag within the swept kerf.
     fn point_in_reach(&self, jet: &Jet, px: f64, py: f64) -> bool {
@@ -1054,7 +1102,11 @@ impl Kerf {
                     else {
                         continue;
                     };
-                    let cleared = self.cleared_share(plate, jet, ix, iy);
+                    let cleared = if p.reach_at_face {
+                        self.cleared_face_share(plate, jet, ix, iy, face)
+                    } else {
+                        self.cleared_share(plate, jet, ix, iy)
+                    };
                     if cleared >= 1.0 && !p.blow_out_melt {
                         // In the stream molten steel keeps burning.
                         continue;
@@ -2436,6 +2488,56 @@ mod tests {
         assert!(
             (blown + ran - 1.0).abs() < 1e-9,
             "blown out {blown} + ran off {ran}"
+        );
+        Ok(())
+    }
+
+    /// With `reach_at_face` the stream's reach over the front's melting cell is read at the
+    /// face it exposes to the kerf, half a cell closer to the jet than its centre: with the
+    /// reach's edge between the two, the centre rule runs the cell off and the face rule keeps
+    /// it in the stream; with `clear_by_share` too, the share of the face inside the reach
+    /// (here the chord of the reach's circle across it, 0.6 of the face) stays and the rest
+    /// runs off.
+    #[test]
+    fn the_stream_clears_a_fronts_melt_at_the_face_it_exposes() -> Result<(), SimError> {
+        let p = KerfParams::default();
+        let edge = p.jet_radius * (2.0 * (1.0 / p.clear_level).ln()).sqrt();
+        let run = |reach_at_face: bool, clear_by_share: bool, delta: f64| {
+            let (mut plate, _, (x, y)) = molten_front()?;
+            let h = plate.params().cell;
+            let mut kerf = Kerf::new(
+                KerfParams {
+                    reach_at_face,
+                    clear_by_share,
+                    ..p
+                },
+                &plate,
+            )?;
+            // The jet behind the front: the exposed face `edge − delta` from its axis.
+            let jet = Jet {
+                x: x - 0.5 * h - edge + delta,
+                y,
+                oxygen: true,
+            };
+            kerf.melt_and_run_off(&mut plate, &jet);
+            Ok::<_, SimError>((kerf.runoff_volume() / (h * h * plate.dz()), h))
+        };
+        let (centre, h) = run(false, false, 0.01e-3)?;
+        assert!(
+            centre > 0.99,
+            "the centre is outside the reach: all runs off ({centre})"
+        );
+        let (face, _) = run(true, false, 0.01e-3)?;
+        assert_eq!(
+            face, 0.0,
+            "the face is inside the reach: it stays in the stream"
+        );
+        // A chord of 0.6 of the face's width inside the reach: 0.4 of the cell runs off.
+        let delta = edge - (edge * edge - (0.3 * h).powi(2)).sqrt();
+        let (share, _) = run(true, true, delta)?;
+        assert!(
+            (share - 0.4).abs() <= 0.05,
+            "ran off {share} of the cell, 0.4 outside"
         );
         Ok(())
     }
