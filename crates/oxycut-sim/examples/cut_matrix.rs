@@ -13,7 +13,8 @@
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
 //! neither), how deep the kerf is open along it, the bridge margin (frozen melt held / the
 //! skin that bridges the final kerf, ≥ 1 seals at inspection), where its runoff froze, layer
-//! by layer from the top, and which faces it left.
+//! by layer from the top, which faces it left, what the cells held when they burnt through
+//! and what `front_at_slag_temperature` washed out.
 use oxycut::session::{Conditioning, OpenLoop};
 use oxycut_sim::experiment::{run_cut, run_cut_open_loop, ExperimentParams, Mode};
 use oxycut_sim::thermal::SurfaceModel;
