@@ -244,14 +244,14 @@ pub struct KerfParams {
     /// Whether, with a slag temperature, the burning steel holds no more than the slag's
     /// enthalpy (default false: the calibrated model, unbounded). A burning cell keeps its
     /// whole heat capacity until it burns through, over `dz / u_ox`, and its neighbours, which
-    /// take the reaction heat, heat it all that time; so it can hold far more than liquid
-    /// steel at the front's temperature — 5.8 MJ/kg on average where it burnt through, on
-    /// 0.375 mm cells, 4.3 on 0.25 mm cells (slow ½ in cut; steel at 1700 °C holds 1.41, at
-    /// the tables' 3000 °C end 2.25) — and passes it on
-    /// to the cells that burn next, a reservoir of heat that travels with the front and
-    /// whose size is set by the cell (SIM_STATUS.md, session 14). Liquid steel above the
-    /// slag's temperature in the stream is washed out with it: with this the excess of a
-    /// burning cell over the slag's enthalpy leaves with the slag, each step it burns.
+    /// take the reaction heat, heat it all that time. So it can hold far more than liquid
+    /// steel at the front's temperature, and it passes that on to the cells that burn next:
+    /// a reservoir of heat that travels with the front and whose size the cell sets. In the
+    /// slow ½ in cut the cells held 5.8 MJ/kg on average where they burnt through on
+    /// 0.375 mm cells and 4.3 on 0.25 mm cells; steel at 1700 °C holds 1.41, and 2.25 at the
+    /// tables' 3000 °C end (SIM_STATUS.md, session 14). Liquid steel above the slag's
+    /// temperature is washed out by the stream with the slag: with this, each step a cell
+    /// burns, what it holds above the slag's enthalpy leaves with the slag.
     pub front_at_slag_temperature: bool,
     /// Whether the stream's reach over a melting wall cell is read at the face the melt would
     /// leave through (default false: at the cell's centre, the calibrated model). The kerf's
