@@ -12,7 +12,9 @@
 //! `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
 //! neither), how deep the kerf is open along it, the bridge margin (frozen melt held / the
-//! skin that bridges the final kerf, ≥ 1 seals at inspection), where its runoff froze, layer
+//! skin that bridges the final kerf, ≥ 1 seals at inspection, and the mean gap that skin
+//! spans — the kerf's width in its bottom window, where the `kerf` column is the mean width of
+//! the stations cut through), where its runoff froze, layer
 //! by layer from the top, which faces it left, what the cells held when they burnt through
 //! and what `front_at_slag_temperature` washed out.
 use oxycut::session::{Conditioning, OpenLoop};
@@ -169,16 +171,19 @@ fn main() {
                                     let b = &r.bridges;
                                     let tenth = b.len().div_ceil(10).max(1);
                                     let per_mm = 1e6 / p.rig.plate.cell;
+                                    // The gap the skin spans, mm: skin = gap · cell · bridge_skin.
+                                    let gap_mm = 1e3 / (p.rig.plate.cell * p.rig.kerf.bridge_skin);
                                     let margins: Vec<String> = b
                                         .chunks(tenth)
                                         .map(|c| {
                                             let n = c.len() as f64;
                                             let mean = |f: &dyn Fn(&oxycut_sim::kerf::Bridge) -> f64| c.iter().map(f).sum::<f64>() / n;
                                             format!(
-                                                "{:.2} ({:.1}/{:.1})",
+                                                "{:.2} ({:.1}/{:.1}, {:.2})",
                                                 mean(&|b| b.margin()),
                                                 mean(&|b| b.held) * per_mm,
-                                                mean(&|b| b.skin) * per_mm
+                                                mean(&|b| b.skin) * per_mm,
+                                                mean(&|b| b.skin) * gap_mm
                                             )
                                         })
                                         .collect();
@@ -189,7 +194,7 @@ fn main() {
                                         .map(|c| format!("{:.1}", c.iter().map(|s| s.depth).sum::<f64>() / c.len() as f64 * 1e3))
                                         .collect();
                                     format!(
-                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path (held / skin, mm² per mm): {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g\n    burnt through holding {:.2} MJ/kg; washed out above the slag's enthalpy {:.1} kJ",
+                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path (held / skin, mm² per mm, the gap it spans, mm): {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g\n    burnt through holding {:.2} MJ/kg; washed out above the slag's enthalpy {:.1} kJ",
                                         depths.join(" "),
                                         margins.join(" "),
                                         frozen.join(" "),
