@@ -332,16 +332,17 @@ impl KerfParams {
         unit_interval("oxygen_use", self.oxygen_use)?;
         non_negative("slag_temperature", self.slag_temperature)?;
         unit_interval("oxygen_purity", self.oxygen_purity)?;
-        if self.slag_runoff && self.slag_temperature <= 0.0 {
+        // The switches that act at the slag's temperature need one.
+        let needs_slag = [
+            ("slag_runoff", self.slag_runoff),
+            ("front_at_slag_temperature", self.front_at_slag_temperature),
+        ];
+        if let Some(&(field, _)) = needs_slag
+            .iter()
+            .find(|&&(_, on)| on && self.slag_temperature <= 0.0)
+        {
             return Err(SimError::InvalidParameter {
-                field: "slag_runoff",
-                value: 1.0,
-                reason: "needs a positive slag_temperature",
-            });
-        }
-        if self.front_at_slag_temperature && self.slag_temperature <= 0.0 {
-            return Err(SimError::InvalidParameter {
-                field: "front_at_slag_temperature",
+                field,
                 value: 1.0,
                 reason: "needs a positive slag_temperature",
             });
@@ -776,10 +777,9 @@ impl Kerf {
         if !jet.oxygen {
             return 0.0;
         }
-        let k = ((h / CLEAR_SAMPLE).ceil() as usize).clamp(1, 64);
-        let step = h / k as f64;
-        let hits = (0..k)
-            .map(|a| -0.5 * h + (a as f64 + 0.5) * step)
+        let k = self.samples().count();
+        let hits = self
+            .samples()
             .filter(|&s| self.point_in_reach(jet, fx + s * along.0, fy + s * along.1))
             .count();
         hits as f64 / k as f64
@@ -800,15 +800,22 @@ impl Kerf {
     /// The share of the top face of the column centred at `(x, y)` where `test` holds, on
     /// points `CLEAR_SAMPLE` apart (at most 64 × 64).
     fn face_share(&self, x: f64, y: f64, test: impl Fn(f64, f64) -> bool) -> f64 {
+        let k = self.samples().count();
+        let hits = self
+            .samples()
+            .flat_map(|a| self.samples().map(move |b| (a, b)))
+            .filter(|&(a, b)| test(x + a, y + b))
+            .count();
+        hits as f64 / (k * k) as f64
+    }
+
+    /// Offsets across a cell from its centre, m: the midpoints of at most 64 equal parts about
+    /// `CLEAR_SAMPLE` long, the points the stream's reach is sampled at.
+    fn samples(&self) -> impl Iterator<Item = f64> + Clone {
         let h = self.cell;
         let k = ((h / CLEAR_SAMPLE).ceil() as usize).clamp(1, 64);
         let step = h / k as f64;
-        let offset = |a: usize| -0.5 * h + (a as f64 + 0.5) * step;
-        let hits = (0..k)
-            .flat_map(|a| (0..k).map(move |b| (a, b)))
-            .filter(|&(a, b)| test(x + offset(a), y + offset(b)))
-            .count();
-        hits as f64 / (k * k) as f64
+        (0..k).map(move |a| -0.5 * h + (a as f64 + 0.5) * step)
     }
 
     /// The share of a burning column's slag left to run into the kerf (`slag_runoff`): none
