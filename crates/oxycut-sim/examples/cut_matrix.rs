@@ -101,6 +101,8 @@ fn main() {
             "descent_from_mid_layer" => k2.descent_from_mid_layer = x > 0.0,
             "exact_bridge_depth" => k2.exact_bridge_depth = x > 0.0,
             "sub_cell_gap" => k2.sub_cell_gap = x > 0.0,
+            "edge_from_burn_depth" => k2.edge_from_burn_depth = x > 0.0,
+            "deposit_at_freezing_depth" => k2.deposit_at_freezing_depth = x > 0.0,
             "quadratic_face" => k2.quadratic_face = x > 0.0,
             "front_at_slag_temperature" => k2.front_at_slag_temperature = x > 0.0,
             "reach_at_face" => k2.reach_at_face = x > 0.0,

@@ -263,6 +263,30 @@ pub struct KerfParams {
     /// of it from the front's middle (`|y| < 1 mm`), where the finer grid melted none
     /// (SIM_STATUS.md, session 14). With `clear_by_share` the share is taken along the face.
     pub reach_at_face: bool,
+    /// Whether, with `seal_at_inspection`, the edge of the gap the bridge must span lies where
+    /// the columns' burn depth reaches each layer (default false: at the face of the first
+    /// solid cell, a whole number of cells). The oxygen burns each column down at its own
+    /// rate, so how deep it burnt falls smoothly away from the kerf, and the same on every
+    /// grid; the cells resolve where that depth reaches the bottom only to a cell, and the
+    /// kerf's bottom width in steps of two: 4.13 mm on 0.375 mm cells where 0.25 mm cells give
+    /// 3.75 mm in the slow ½ in cut, for a skin 10 % thicker (SIM_STATUS.md, session 14).
+    /// With this each side's edge in a layer is where the burn depth, interpolated (log-linear)
+    /// between the last open column and the first solid one, reaches the middle of the layer's
+    /// part in the window. A column cut through goes on counting what the oxygen would burn of
+    /// it. It replaces `sub_cell_gap`.
+    pub edge_from_burn_depth: bool,
+    /// Whether, with `seal_at_inspection`, frozen melt is held at the depth where it froze
+    /// and the bridge's window of `bridge_depth` lies at any depth (default false: in the
+    /// layer it froze in, and windows of whole layers). A parcel freezes where its enthalpy,
+    /// falling towards each layer's wall, crosses the freezing point: a depth inside the
+    /// layer. Binned by layer, a deposit that peaks within 1–2 mm is averaged over layers of
+    /// 1.15 mm on a ½ in plate with 0.375 mm cells and resolved by layers of 0.79 mm with
+    /// 0.25 mm cells, so the fullest window held 5.3 against 5.5 mm² per mm in the slow ½ in
+    /// cut (SIM_STATUS.md, session 15). With this the deposit is kept in bins about
+    /// `DEPTH_BIN` deep, the window slides a bin at a time, and each bin's gap is read at its
+    /// own depth (with `edge_from_burn_depth`, the burn depth's edge there). It replaces
+    /// `exact_bridge_depth`.
+    pub deposit_at_freezing_depth: bool,
 }
 
 impl Default for KerfParams {
@@ -301,6 +325,8 @@ impl Default for KerfParams {
             quadratic_face: false,
             front_at_slag_temperature: false,
             reach_at_face: false,
+            edge_from_burn_depth: false,
+            deposit_at_freezing_depth: false,
         }
     }
 }
@@ -370,6 +396,11 @@ const OXYGEN_DENSITY: f64 = 1.429;
 const SOLID: u8 = 0;
 const SEALED: u8 = 2;
 
+/// The depth resolution, m, of frozen melt held at the depth where it froze
+/// (`deposit_at_freezing_depth`): the bins are the largest no deeper than this that divide the
+/// bridge's depth.
+pub const DEPTH_BIN: f64 = 0.05e-3;
+
 /// The smallest molten layer, as a fraction of the cell, that leaves a wall at once
 /// (`physical_runoff`): thinner ones wait until they are this thick, so that every layer of a
 /// slowly melting face does not run down as its own parcel.
@@ -411,6 +442,11 @@ pub struct Kerf {
     burnt: Vec<f64>,
     /// Frozen runoff collected per layer and station (`iz·nx + ix`), m³.
     frozen: Vec<f64>,
+    /// With `deposit_at_freezing_depth`, the same per station and depth bin
+    /// (`ix·depth_bins + k`), m³, and the bins' depth, m.
+    frozen_at_depth: Vec<f64>,
+    depth_bins: usize,
+    depth_bin: f64,
     /// `nz`, the plate's layers (the rows of `frozen`).
     layers: usize,
     /// Wall cells that melted and ran off so far (whole cells opened by runoff).
@@ -436,8 +472,14 @@ pub struct Kerf {
     /// Enthalpy (J) and mass (kg) of the cells when they burnt through.
     through_enthalpy: f64,
     through_mass: f64,
+    /// How deep the oxygen has burnt each column (`iy·nx + ix`), m: what burnt of its cells,
+    /// and once it is through what the oxygen would have burnt of it since
+    /// (`edge_from_burn_depth`).
+    burn_depth: Vec<f64>,
     /// Scratch: the cells burning this step (with an oxygen supply).
     front: Vec<Burning>,
+    /// Scratch: the columns cut through under the oxygen this step, and the depth it would burn.
+    through_columns: Vec<(usize, f64)>,
 }
 
 /// Melt that ran off the kerf, m³, by the face of the cell it left through: the first of its
@@ -565,11 +607,25 @@ impl Kerf {
         params.validate()?;
         let (nx, ny, nz) = plate.dims();
         let n = nx * ny * nz;
+        let depth = if params.bridge_depth > 0.0 {
+            params.bridge_depth
+        } else {
+            params.bridge_skin
+        };
+        let depth_bin = depth / (depth / DEPTH_BIN).ceil().max(1.0);
+        let depth_bins = if params.deposit_at_freezing_depth {
+            ((nz as f64 * plate.dz() / depth_bin - 1e-9).ceil().max(1.0)) as usize
+        } else {
+            0
+        };
         Ok(Self {
             params,
             state: vec![SOLID; n],
             burnt: vec![0.0; n],
             frozen: vec![0.0; nx * nz],
+            frozen_at_depth: vec![0.0; nx * depth_bins],
+            depth_bins,
+            depth_bin,
             layers: nz,
             runoff_cells: 0,
             runoff_volume: 0.0,
@@ -583,7 +639,9 @@ impl Kerf {
             through_enthalpy: 0.0,
             through_mass: 0.0,
             cell: plate.params().cell,
+            burn_depth: vec![0.0; nx * ny],
             front: Vec::new(),
+            through_columns: Vec::new(),
         })
     }
 
@@ -875,6 +933,8 @@ impl Kerf {
         let limited = p.oxygen_flow > 0.0;
         let mut front = std::mem::take(&mut self.front);
         front.clear();
+        let mut through_columns = std::mem::take(&mut self.through_columns);
+        through_columns.clear();
         for ix in lo..hi {
             for iy in 0..ny {
                 let (x, y) = plate.cell_center(ix, iy);
@@ -886,6 +946,10 @@ impl Kerf {
                     .filter_map(|iz| plate.index(ix, iy, iz).map(|i| (iz, i)))
                     .find(|&(_, i)| !plate.is_open(i))
                 else {
+                    if p.edge_from_burn_depth {
+                        let depth = rate * self.oxidation_factor(phi) * plate.dz();
+                        through_columns.push((iy * nx + ix, depth));
+                    }
                     continue;
                 };
                 match self.state.get(i).copied() {
@@ -926,10 +990,12 @@ impl Kerf {
             front.sort_by_key(|b| b.iz);
             let oxygen_per_burnt = p.oxidised_fraction * OXYGEN_PER_IRON * cell_mass;
             let mut oxygen = p.oxygen_use * OXYGEN_DENSITY * p.oxygen_flow / 3600.0 * dt;
+            let mut deepest_share = 1.0;
             for layer in front.chunk_by_mut(|a, b| a.iz == b.iz) {
                 let need = layer.iter().map(|b| b.db).sum::<f64>() * oxygen_per_burnt;
                 let share = if need > oxygen { oxygen / need } else { 1.0 };
                 oxygen = (oxygen - need).max(0.0);
+                deepest_share = share;
                 for b in layer {
                     b.db *= share;
                 }
@@ -937,8 +1003,18 @@ impl Kerf {
             for &burning in &front {
                 self.burn_cell(plate, burning, heat_per_burnt, cell_mass);
             }
+            // A column cut through would burn deeper at the rate the deepest layer burnt.
+            for (_, depth) in &mut through_columns {
+                *depth *= deepest_share;
+            }
+        }
+        for &(column, depth) in &through_columns {
+            if let Some(d) = self.burn_depth.get_mut(column) {
+                *d += depth;
+            }
         }
         self.front = front;
+        self.through_columns = through_columns;
     }
 
     /// Burns the fraction `db` of one cell: its reaction heat (`heat_per_burnt` J per kg of
@@ -962,6 +1038,9 @@ impl Kerf {
         let p = self.params;
         if let Some(burnt) = self.burnt.get_mut(i) {
             *burnt += db;
+        }
+        if let Some(d) = self.burn_depth.get_mut(iy * nx + ix) {
+            *d += db * plate.dz();
         }
         let through = self.burnt.get(i).copied().unwrap_or(0.0) >= 1.0 - 1e-12;
         self.burnt_mass += db * cell_mass;
@@ -1177,16 +1256,30 @@ impl Kerf {
         } else {
             (iz + 1, chill)
         };
+        let dz = plate.dz();
         for jz in first..nz {
             let Some((w, e_wall)) = self.kerf_wall(plate, sx, jz, toward_middle) else {
                 continue; // nothing to touch in this layer: it falls freely
             };
-            let chill = if jz == iz { half_chill } else { chill };
+            let (chill, top, span) = if jz == iz {
+                (half_chill, (jz as f64 + 0.5) * dz, 0.5 * dz)
+            } else {
+                (chill, jz as f64 * dz, dz)
+            };
+            let e_in = e;
             let lost = (e - e_wall) * (1.0 - chill);
             e -= lost;
             plate.add_energy(w, lost * fraction);
             if e < e_freeze {
-                self.deposit(plate, sx, jz, e, fraction * swell);
+                // Where in the layer its enthalpy, falling exponentially towards the wall's,
+                // crosses the freezing point.
+                let crossed = if e_in > e_freeze && e_freeze > e_wall {
+                    p.chill_length * ((e_in - e_wall) / (e_freeze - e_wall)).ln()
+                } else {
+                    0.0
+                };
+                let depth = top + crossed.clamp(0.0, span);
+                self.deposit(plate, sx, (jz, depth), e, fraction * swell);
                 break;
             }
         }
@@ -1296,14 +1389,22 @@ impl Kerf {
         Some((w, plate.tables().enthalpy(face)))
     }
 
-    /// Frozen runoff collects in layer `iz` around station `ix`, spread along the kerf over
+    /// Frozen runoff collects in layer `iz` (and with `deposit_at_freezing_depth` at `depth`,
+    /// m from the top) around station `ix`, spread along the kerf over
     /// `freeze_spread` either side (triangular weights; ¼, ½, ¼ over three stations on the
     /// default grid); where the frozen melt of a depth window at least `bridge_skin` (or
     /// `bridge_depth`) deep (`⌈depth/dz⌉` layers, one on the default grid) amounts to a skin
     /// `bridge_skin` thick across the window's mean open gap around the middle row, the gap
     /// there is **sealed**. Volumes and depths are physical, so the rule means the same on
     /// every grid.
-    fn deposit(&mut self, plate: &mut Plate, ix: usize, iz: usize, e: f64, fraction: f64) {
+    fn deposit(
+        &mut self,
+        plate: &mut Plate,
+        ix: usize,
+        (iz, depth): (usize, f64),
+        e: f64,
+        fraction: f64,
+    ) {
         let (nx, _, nz) = plate.dims();
         let (h, dz) = (plate.params().cell, plate.dz());
         let t = plate.tables().temperature(e);
@@ -1318,6 +1419,12 @@ impl Kerf {
                 continue;
             };
             *volume += share * fraction * h * h * dz;
+            if self.depth_bins > 0 {
+                let k = ((depth / self.depth_bin) as usize).min(self.depth_bins - 1);
+                if let Some(v) = self.frozen_at_depth.get_mut(jx * self.depth_bins + k) {
+                    *v += share * fraction * h * h * dz;
+                }
+            }
             if self.params.seal_at_inspection {
                 continue;
             }
@@ -1418,6 +1525,45 @@ impl Kerf {
         up.map_or(0.0, burnt) + down.map_or(0.0, burnt)
     }
 
+    /// The gap around the middle row of station `jx` in layer `lz`, in cells, with each side's
+    /// edge where the columns' burn depth reaches `depth` (m, from the top;
+    /// `edge_from_burn_depth`): interpolated log-linearly between the centres of the last
+    /// open cell and the first solid one, and no further than either. With no open cell in
+    /// the middle row, or a side open to the plate's edge, the whole cells.
+    fn gap_to_burn_depth(&self, plate: &Plate, jx: usize, lz: usize, depth: f64) -> f64 {
+        let (nx, ny, _) = plate.dims();
+        let c = plate.center_row();
+        let open = |y: usize| plate.index(jx, y, lz).is_some_and(|j| plate.is_open(j));
+        let up = (c..ny).take_while(|&y| open(y)).count();
+        let down = (0..c).rev().take_while(|&y| open(y)).count();
+        if up == 0 {
+            return down as f64;
+        }
+        let burnt = |y: usize| self.burn_depth.get(y * nx + jx).copied().unwrap_or(0.0);
+        // Where between the last open row and the first solid one the depth is reached, as
+        // a share of the cell; ½, the face between them, without a solid row.
+        let edge = |last: usize, solid: Option<usize>| -> f64 {
+            let Some(solid) = solid.filter(|&y| y < ny) else {
+                return 0.5;
+            };
+            let (a, b) = (burnt(last), burnt(solid));
+            if a <= depth {
+                0.0
+            } else if b >= depth {
+                1.0
+            } else {
+                // A column the oxygen never reached is the limit of one it barely did.
+                let b = b.max(f64::MIN_POSITIVE);
+                ((a / depth).ln() / (a / b).ln()).clamp(0.0, 1.0)
+            }
+        };
+        // From the middle row's centre: `up − 1` cells and the share of one to the upper
+        // edge, `down` and a share to the lower.
+        let upper = (up - 1) as f64 + edge(c + up - 1, Some(c + up));
+        let lower = down as f64 + edge(c - down, (c - down).checked_sub(1));
+        upper + lower
+    }
+
     /// With `seal_at_inspection`, whether the frozen melt collected at station `ix` over the
     /// whole cut bridges its final kerf in some window of layers. The gap it must bridge is
     /// the kerf's mean over the same `freeze_spread` the melt spread over (triangular
@@ -1425,14 +1571,84 @@ impl Kerf {
     /// which alternates by a cell where the kerf's width is not a whole number of them.
     fn sealed_at_inspection(&self, plate: &Plate, ix: usize) -> bool {
         self.inspection_bridges(plate, ix)
+            .into_iter()
             .any(|(held, skin)| held >= skin)
     }
 
     /// The frozen melt held at station `ix` and the skin that bridges its final kerf, m³, for
-    /// each window of layers whose gap is open there ([`sealed_at_inspection`]).
+    /// each window whose gap is open there ([`sealed_at_inspection`]): of whole layers, or
+    /// with `deposit_at_freezing_depth` at every depth bin.
     ///
     /// [`sealed_at_inspection`]: Self::sealed_at_inspection
-    fn inspection_bridges<'a>(
+    fn inspection_bridges(&self, plate: &Plate, ix: usize) -> Vec<(f64, f64)> {
+        if self.depth_bins > 0 {
+            self.depth_bridges(plate, ix)
+        } else {
+            self.layer_bridges(plate, ix).collect()
+        }
+    }
+
+    /// [`inspection_bridges`](Self::inspection_bridges) with the frozen melt held at the
+    /// depth it froze (`deposit_at_freezing_depth`): windows exactly `bridge_depth` deep,
+    /// a bin apart, each bin's gap read at its middle's depth in the layer holding it.
+    fn depth_bridges(&self, plate: &Plate, ix: usize) -> Vec<(f64, f64)> {
+        let (nx, _, nz) = plate.dims();
+        let (h, dz) = (plate.params().cell, plate.dz());
+        let (bin, bins) = (self.depth_bin, self.depth_bins);
+        let window = ((self.bridge_depth() / bin).round() as usize).max(1);
+        // The bins wholly inside the plate.
+        let inside = ((nz as f64 * dz / bin + 1e-9).floor() as usize).min(bins);
+        if inside < window {
+            return Vec::new();
+        }
+        let layer = |b: usize| ((((b as f64 + 0.5) * bin) / dz) as usize).min(nz - 1);
+        let (reach, weight) = self.spread(h);
+        let stations = || (ix.saturating_sub(reach)..=ix + reach).filter(|&x| x < nx);
+        let weights: f64 = stations().map(|x| weight(x.abs_diff(ix))).sum();
+        let gap_at = |x: usize, b: usize| -> f64 {
+            let lz = layer(b);
+            if self.params.edge_from_burn_depth {
+                self.gap_to_burn_depth(plate, x, lz, (b as f64 + 0.5) * bin)
+            } else {
+                let open = Self::gaps(plate, x, lz..lz + 1).concat().len() as f64;
+                if self.params.sub_cell_gap {
+                    open + self.burnt_walls(plate, x, lz)
+                } else {
+                    open
+                }
+            }
+        };
+        let open_here: Vec<bool> = (0..nz)
+            .map(|lz| !Self::gaps(plate, ix, lz..lz + 1).concat().is_empty())
+            .collect();
+        // Running sums over the bins of the mean gap (cells) and of the melt held (m³).
+        let (mut gap_sum, mut held_sum) = (vec![0.0], vec![0.0]);
+        for b in 0..inside {
+            let gap = stations()
+                .map(|x| weight(x.abs_diff(ix)) * gap_at(x, b))
+                .sum::<f64>()
+                / weights;
+            let held = self.frozen_at_depth.get(ix * bins + b).copied();
+            gap_sum.push(gap_sum.last().copied().unwrap_or(0.0) + gap);
+            held_sum.push(held_sum.last().copied().unwrap_or(0.0) + held.unwrap_or(0.0));
+        }
+        let sum = |v: &[f64], top: usize| {
+            v.get(top + window).copied().unwrap_or(0.0) - v.get(top).copied().unwrap_or(0.0)
+        };
+        (0..=inside - window)
+            .filter(|&top| {
+                (top..top + window).any(|b| open_here.get(layer(b)).copied().unwrap_or(false))
+            })
+            .map(|top| {
+                let cells = sum(&gap_sum, top) / window as f64;
+                let skin = cells * h * h * self.params.bridge_skin;
+                (sum(&held_sum, top), skin)
+            })
+            .collect()
+    }
+
+    /// [`inspection_bridges`](Self::inspection_bridges) over windows of whole layers.
+    fn layer_bridges<'a>(
         &'a self,
         plate: &'a Plate,
         ix: usize,
@@ -1459,12 +1675,17 @@ impl Kerf {
                 (top..)
                     .zip(gaps(x))
                     .map(|(lz, gap)| {
-                        let walls = if self.params.sub_cell_gap {
-                            self.burnt_walls(plate, x, lz)
+                        let s = share(top, lz);
+                        let cells = if self.params.edge_from_burn_depth {
+                            // The middle of the layer's part in the window, from the top.
+                            let depth = ((lz + 1) as f64 - 0.5 * s) * plate.dz();
+                            self.gap_to_burn_depth(plate, x, lz, depth)
+                        } else if self.params.sub_cell_gap {
+                            gap.len() as f64 + self.burnt_walls(plate, x, lz)
                         } else {
-                            0.0
+                            gap.len() as f64
                         };
-                        share(top, lz) * (gap.len() as f64 + walls)
+                        s * cells
                     })
                     .sum()
             };
@@ -1498,6 +1719,7 @@ impl Kerf {
             })
             .map(|ix| {
                 self.inspection_bridges(plate, ix)
+                    .into_iter()
                     .map(|(held, skin)| Bridge { held, skin })
                     .fold(Bridge::default(), |best, b| {
                         if b.margin() > best.margin() {
@@ -1954,6 +2176,12 @@ mod tests {
     }
 
     /// The bridge margins of stations `lo..=hi` along the middle row.
+    /// Layer `iz` and the depth of its middle, m, on layers `dz` deep: where a parcel that
+    /// freezes in the layer is put.
+    fn layer_middle(dz: f64) -> impl Fn(usize) -> (usize, f64) {
+        move |iz| (iz, (iz as f64 + 0.5) * dz)
+    }
+
     fn margins(kerf: &Kerf, plate: &Plate, lo: usize, hi: usize) -> Vec<f64> {
         let row = plate.center_row();
         let (x_lo, x_hi) = (plate.cell_center(lo, row).0, plate.cell_center(hi, row).0);
@@ -2075,6 +2303,201 @@ mod tests {
                 margins.iter().all(|m| (m - expected).abs() < 1e-9),
                 "{margins:?} against {expected}"
             );
+        }
+        Ok(())
+    }
+
+    /// With `edge_from_burn_depth` each side's edge lies where the burn depth, log-linear
+    /// between the last open column's centre and the first solid one's, reaches the layer's
+    /// middle. On a 3-cell kerf whose open columns burnt 2·d and whose walls d/4: in the
+    /// bottom layer (middle at ⅞ d) each edge lies ln(2/0.875)/ln 8 = 0.398 of a cell out of
+    /// the last open centre, a gap of 2.795 cells; in the top layer (⅛ d, less than the walls
+    /// burnt) at the walls' centres, 4 cells; a depth falling by the same factor either side
+    /// of the face puts the edge at the face, the whole cells' 3. The bridge's margin is
+    /// read against that gap.
+    #[test]
+    fn the_gaps_edge_lies_where_the_burn_depth_reaches_the_layer() -> Result<(), SimError> {
+        let plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
+        let (nx, ny, _) = plate.dims();
+        let (h, c, d) = (plate.params().cell, plate.center_row(), 0.0127);
+        let params = KerfParams {
+            seal_at_inspection: true,
+            edge_from_burn_depth: true,
+            ..KerfParams::default()
+        };
+        let mut kerf = Kerf::new(params, &plate)?;
+        let profile = |kerf: &mut Kerf, open: f64, wall: f64| {
+            for (ix, iy) in (0..nx).flat_map(|ix| (0..ny).map(move |iy| (ix, iy))) {
+                let depth = match iy.abs_diff(c) {
+                    0 | 1 => open,
+                    2 => wall,
+                    _ => 0.0,
+                };
+                if let Some(v) = kerf.burn_depth.get_mut(iy * nx + ix) {
+                    *v = depth;
+                }
+            }
+        };
+        profile(&mut kerf, 2.0 * d, 0.25 * d);
+        let t = (2.0_f64 / 0.875).ln() / 8.0_f64.ln();
+        let bottom = kerf.gap_to_burn_depth(&plate, 5, 3, 0.875 * d);
+        assert!((bottom - (2.0 + 2.0 * t)).abs() < 1e-12, "{bottom}");
+        assert!((bottom - 2.795).abs() < 1e-3, "{bottom}");
+        let top = kerf.gap_to_burn_depth(&plate, 5, 0, 0.125 * d);
+        assert!((top - 4.0).abs() < 1e-12, "{top}");
+        // Frozen melt for a 3-cell skin in every layer: the bottom layer's narrower gap is
+        // the window nearest to bridging.
+        let skin = 3.0 * h * h * params.bridge_skin;
+        for v in kerf.frozen.iter_mut() {
+            *v = skin;
+        }
+        let margins = margins(&kerf, &plate, 2, nx - 3);
+        assert!(
+            margins.iter().all(|m| (m - 3.0 / bottom).abs() < 1e-9),
+            "{margins:?} against {}",
+            3.0 / bottom
+        );
+        profile(&mut kerf, 2.0 * 0.5 * d, 0.5 * 0.5 * d);
+        let face = kerf.gap_to_burn_depth(&plate, 5, 1, 0.5 * d);
+        assert!((face - 3.0).abs() < 1e-12, "{face}");
+        // A wall the oxygen never reached: the edge at the last open centre.
+        profile(&mut kerf, 0.2 * d, 0.0);
+        let bare = kerf.gap_to_burn_depth(&plate, 5, 1, 0.1 * d);
+        assert!(bare > 2.0 && bare < 2.0 + 1e-2, "{bare}");
+        Ok(())
+    }
+
+    /// With `deposit_at_freezing_depth` a parcel of melt is held at the depth where its
+    /// enthalpy, falling towards the walls', crosses the freezing point: from the top of the
+    /// layer below its own, `L·ln((e − e_w)/(e_f − e_w))` down, inside the layer it froze in,
+    /// and the whole of it (spread along the kerf as by layer).
+    #[test]
+    fn frozen_melt_is_held_at_the_depth_it_froze() -> Result<(), SimError> {
+        let wall = 600.0;
+        let mut plate = kerf_plate(8, 0.0127, |_, _| wall)?;
+        let (nx, c, dz, h) = (
+            plate.dims().0,
+            plate.center_row(),
+            plate.dz(),
+            plate.params().cell,
+        );
+        let params = KerfParams {
+            seal_at_inspection: true,
+            deposit_at_freezing_depth: true,
+            chill_length: 4e-3,
+            ..KerfParams::default()
+        };
+        let mut kerf = Kerf::new(params, &plate)?;
+        let tables = plate.tables();
+        let (e, e_w, e_f) = (
+            tables.enthalpy(1550.0),
+            tables.enthalpy(wall),
+            tables.enthalpy(params.freeze),
+        );
+        let fraction = 0.01;
+        kerf.run_down(&mut plate, (12, c + 1, 0), e, fraction, 1.0);
+        let depth = dz + params.chill_length * ((e - e_w) / (e_f - e_w)).ln();
+        let bin = (depth / kerf.depth_bin) as usize;
+        let held: f64 = (0..nx)
+            .map(|x| kerf.frozen_at_depth[x * kerf.depth_bins + bin])
+            .sum();
+        let volume = fraction * h * h * dz;
+        assert!(
+            (held - volume).abs() < 1e-9 * volume,
+            "{held} against {volume}"
+        );
+        let all: f64 = kerf.frozen_at_depth.iter().sum();
+        assert!((all - volume).abs() < 1e-9 * volume, "{all}");
+        // The layer it froze in holds it too.
+        let layer = (depth / dz) as usize;
+        let by_layer = kerf.frozen_by_layer();
+        assert!(
+            (by_layer[layer] - volume).abs() < 1e-9 * volume,
+            "{by_layer:?} at {depth}"
+        );
+        assert!(depth > dz && depth < 0.0127);
+        Ok(())
+    }
+
+    /// With `deposit_at_freezing_depth` the bridge's window slides a depth bin at a time:
+    /// melt for a skin across a 3-cell gap, held in a band `bridge_depth` deep that straddles
+    /// two layers, bridges it exactly, where windows of whole layers hold only part of it.
+    #[test]
+    fn a_bridge_window_at_any_depth_holds_a_deposit_across_layers() -> Result<(), SimError> {
+        let plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
+        let (nx, h, dz) = (plate.dims().0, plate.params().cell, plate.dz());
+        let params = KerfParams {
+            seal_at_inspection: true,
+            deposit_at_freezing_depth: true,
+            bridge_depth: dz,
+            ..KerfParams::default()
+        };
+        let mut kerf = Kerf::new(params, &plate)?;
+        let skin = 3.0 * h * h * params.bridge_skin;
+        // A band one layer deep from the middle of layer 1 to the middle of layer 2.
+        let (lo, hi) = (1.5 * dz, 2.5 * dz);
+        let bins: Vec<usize> = (0..kerf.depth_bins)
+            .filter(|&b| {
+                let z = (b as f64 + 0.5) * kerf.depth_bin;
+                z > lo && z < hi
+            })
+            .collect();
+        assert_eq!(bins.len() as f64, (dz / kerf.depth_bin).round());
+        for x in 0..nx {
+            for &b in &bins {
+                kerf.frozen_at_depth[x * kerf.depth_bins + b] = skin / bins.len() as f64;
+            }
+        }
+        let sliding = margins(&kerf, &plate, 2, nx - 3);
+        assert!(
+            sliding.iter().all(|m| (m - 1.0).abs() < 1e-9),
+            "{sliding:?}"
+        );
+        // Read by whole layers (the same melt in layers 1 and 2, half each) it is half.
+        let mut by_layer = Kerf::new(
+            KerfParams {
+                deposit_at_freezing_depth: false,
+                exact_bridge_depth: true,
+                ..params
+            },
+            &plate,
+        )?;
+        for x in 0..nx {
+            for lz in [1, 2] {
+                by_layer.frozen[lz * nx + x] = 0.5 * skin;
+            }
+        }
+        let halves = margins(&by_layer, &plate, 2, nx - 3);
+        assert!(halves.iter().all(|m| (m - 0.5).abs() < 1e-9), "{halves:?}");
+        Ok(())
+    }
+
+    /// The burn depth a column counts goes on after it is cut through, at the rate a solid
+    /// column burns: under the jet's axis and beside the kerf alike `u_ox·φ·dt` a step.
+    #[test]
+    fn a_column_cut_through_goes_on_counting_its_burn_depth() -> Result<(), SimError> {
+        let mut plate = kerf_plate(4, 0.0127, |_, _| 1200.0)?;
+        let (nx, c) = (plate.dims().0, plate.center_row());
+        let params = KerfParams {
+            edge_from_burn_depth: true,
+            ..KerfParams::default()
+        };
+        let mut kerf = Kerf::new(params, &plate)?;
+        let ix = 10;
+        let (x, y) = plate.cell_center(ix, c);
+        let jet = Jet { x, y, oxygen: true };
+        let dt = 1e-4;
+        kerf.step(&mut plate, dt, &jet)?;
+        for rows in [0, 2] {
+            let iy = c + rows;
+            let (px, py) = plate.cell_center(ix, iy);
+            let expected = params.burn_speed * dt * kerf.exposure(&jet, px, py);
+            let got = kerf.burn_depth.get(iy * nx + ix).copied().unwrap_or(0.0);
+            assert!(
+                (got - expected).abs() < 1e-12 * expected.max(1e-12) + 1e-18,
+                "row +{rows}: {got} against {expected}"
+            );
+            assert!(expected > 0.0);
         }
         Ok(())
     }
@@ -2202,6 +2625,7 @@ mod tests {
         // ½·h²·dz at the landing station), not when each layer alone would (16).
         let mut plate = kerf_plate(16, 0.0127, |_, _| 800.0)?;
         let (nx, c) = (plate.dims().0, plate.center_row());
+        let mid = layer_middle(plate.dz());
         let mut kerf = Kerf::new(KerfParams::default(), &plate)?;
         let e = plate.tables().enthalpy(1300.0);
         let ix = nx / 2;
@@ -2209,10 +2633,10 @@ mod tests {
             (5..=6).any(|iz| plate.index(ix, c, iz).is_some_and(|i| kerf.is_sealed(i)))
         };
         for k in 0..7 {
-            kerf.deposit(&mut plate, ix, 5 + k % 2, e, 1.0);
+            kerf.deposit(&mut plate, ix, mid(5 + k % 2), e, 1.0);
             assert!(!sealed(&kerf, &plate), "sealed after {} parcels", k + 1);
         }
-        kerf.deposit(&mut plate, ix, 6, e, 1.0);
+        kerf.deposit(&mut plate, ix, mid(6), e, 1.0);
         assert!(sealed(&kerf, &plate));
         // Both layers of the window are closed, across the whole gap.
         for iz in 5..=6 {
@@ -2237,7 +2661,8 @@ mod tests {
             let mut kerf = Kerf::new(params, &plate)?;
             let (nx, ix) = (plate.dims().0, plate.dims().0 / 2);
             let e = plate.tables().enthalpy(1300.0);
-            kerf.deposit(&mut plate, ix, 2, e, 1.0);
+            let at = layer_middle(plate.dz())(2);
+            kerf.deposit(&mut plate, ix, at, e, 1.0);
             let stations = kerf.frozen.get(2 * nx + ix - 4..=2 * nx + ix + 4);
             Ok((
                 stations.map(<[f64]>::to_vec).unwrap_or_default(),
@@ -2288,8 +2713,9 @@ mod tests {
             let skin = 3.0 * h * h * params.bridge_skin;
             let fraction = 0.6 * skin / (0.5 * h * h * dz);
             let e = plate.tables().enthalpy(1300.0);
-            kerf.deposit(&mut plate, ix, 2, e, fraction);
-            kerf.deposit(&mut plate, ix, 3, e, fraction);
+            let mid = layer_middle(dz);
+            kerf.deposit(&mut plate, ix, mid(2), e, fraction);
+            kerf.deposit(&mut plate, ix, mid(3), e, fraction);
             let gap = [2, 3].map(|iz| plate.index(ix, c, iz).is_some_and(|i| kerf.is_sealed(i)));
             Ok(gap == [true, true])
         };
