@@ -332,6 +332,15 @@ impl Default for KerfParams {
 }
 
 impl KerfParams {
+    /// How deep the bridge's window is, m: `bridge_depth`, or `bridge_skin` without one.
+    fn window_depth(&self) -> f64 {
+        if self.bridge_depth > 0.0 {
+            self.bridge_depth
+        } else {
+            self.bridge_skin
+        }
+    }
+
     /// Checks every field against its documented range.
     ///
     /// # Errors
@@ -607,11 +616,7 @@ impl Kerf {
         params.validate()?;
         let (nx, ny, nz) = plate.dims();
         let n = nx * ny * nz;
-        let depth = if params.bridge_depth > 0.0 {
-            params.bridge_depth
-        } else {
-            params.bridge_skin
-        };
+        let depth = params.window_depth();
         let depth_bin = depth / (depth / DEPTH_BIN).ceil().max(1.0);
         let depth_bins = if params.deposit_at_freezing_depth {
             ((nz as f64 * plate.dz() / depth_bin - 1e-9).ceil().max(1.0)) as usize
@@ -1471,12 +1476,7 @@ impl Kerf {
 
     /// How deep the bridge's window is, m: `bridge_depth`, or `bridge_skin` without one.
     fn bridge_depth(&self) -> f64 {
-        let p = &self.params;
-        if p.bridge_depth > 0.0 {
-            p.bridge_depth
-        } else {
-            p.bridge_skin
-        }
+        self.params.window_depth()
     }
 
     /// Whether the frozen melt of station `jx` over `layers` bridges the kerf there: the open
@@ -2175,13 +2175,13 @@ mod tests {
         Ok(())
     }
 
-    /// The bridge margins of stations `lo..=hi` along the middle row.
     /// Layer `iz` and the depth of its middle, m, on layers `dz` deep: where a parcel that
     /// freezes in the layer is put.
     fn layer_middle(dz: f64) -> impl Fn(usize) -> (usize, f64) {
         move |iz| (iz, (iz as f64 + 0.5) * dz)
     }
 
+    /// The bridge margins of stations `lo..=hi` along the middle row.
     fn margins(kerf: &Kerf, plate: &Plate, lo: usize, hi: usize) -> Vec<f64> {
         let row = plate.center_row();
         let (x_lo, x_hi) = (plate.cell_center(lo, row).0, plate.cell_center(hi, row).0);
@@ -2493,11 +2493,11 @@ mod tests {
             let (px, py) = plate.cell_center(ix, iy);
             let expected = params.burn_speed * dt * kerf.exposure(&jet, px, py);
             let got = kerf.burn_depth.get(iy * nx + ix).copied().unwrap_or(0.0);
+            assert!(expected > 0.0);
             assert!(
-                (got - expected).abs() < 1e-12 * expected.max(1e-12) + 1e-18,
+                (got - expected).abs() <= 1e-12 * expected,
                 "row +{rows}: {got} against {expected}"
             );
-            assert!(expected > 0.0);
         }
         Ok(())
     }
