@@ -1525,6 +1525,19 @@ impl Kerf {
         up.map_or(0.0, burnt) + down.map_or(0.0, burnt)
     }
 
+    /// The gap the bridge spans at station `x` in layer `lz`, read at `depth` (m), in cells:
+    /// the `open` whole cells, with `sub_cell_gap` what burnt of its walls, or with
+    /// `edge_from_burn_depth` edges where the burn depth reaches `depth`.
+    fn gap_cells(&self, plate: &Plate, x: usize, lz: usize, open: usize, depth: f64) -> f64 {
+        if self.params.edge_from_burn_depth {
+            self.gap_to_burn_depth(plate, x, lz, depth)
+        } else if self.params.sub_cell_gap {
+            open as f64 + self.burnt_walls(plate, x, lz)
+        } else {
+            open as f64
+        }
+    }
+
     /// The gap around the middle row of station `jx` in layer `lz`, in cells, with each side's
     /// edge where the columns' burn depth reaches `depth` (m, from the top;
     /// `edge_from_burn_depth`): interpolated log-linearly between the centres of the last
@@ -1607,16 +1620,8 @@ impl Kerf {
         let weights: f64 = stations().map(|x| weight(x.abs_diff(ix))).sum();
         let gap_at = |x: usize, b: usize| -> f64 {
             let lz = layer(b);
-            if self.params.edge_from_burn_depth {
-                self.gap_to_burn_depth(plate, x, lz, (b as f64 + 0.5) * bin)
-            } else {
-                let open = Self::gaps(plate, x, lz..lz + 1).concat().len() as f64;
-                if self.params.sub_cell_gap {
-                    open + self.burnt_walls(plate, x, lz)
-                } else {
-                    open
-                }
-            }
+            let open = Self::gaps(plate, x, lz..lz + 1).concat().len();
+            self.gap_cells(plate, x, lz, open, (b as f64 + 0.5) * bin)
         };
         let open_here: Vec<bool> = (0..nz)
             .map(|lz| !Self::gaps(plate, ix, lz..lz + 1).concat().is_empty())
@@ -1676,16 +1681,9 @@ impl Kerf {
                     .zip(gaps(x))
                     .map(|(lz, gap)| {
                         let s = share(top, lz);
-                        let cells = if self.params.edge_from_burn_depth {
-                            // The middle of the layer's part in the window, from the top.
-                            let depth = ((lz + 1) as f64 - 0.5 * s) * plate.dz();
-                            self.gap_to_burn_depth(plate, x, lz, depth)
-                        } else if self.params.sub_cell_gap {
-                            gap.len() as f64 + self.burnt_walls(plate, x, lz)
-                        } else {
-                            gap.len() as f64
-                        };
-                        s * cells
+                        // The middle of the layer's part in the window, from the top.
+                        let depth = ((lz + 1) as f64 - 0.5 * s) * plate.dz();
+                        s * self.gap_cells(plate, x, lz, gap.len(), depth)
                     })
                     .sum()
             };
