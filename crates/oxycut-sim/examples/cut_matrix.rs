@@ -106,6 +106,8 @@ fn main() {
             "quadratic_face" => k2.quadratic_face = x > 0.0,
             "front_at_slag_temperature" => k2.front_at_slag_temperature = x > 0.0,
             "reach_at_face" => k2.reach_at_face = x > 0.0,
+            "reaction_reach" => k2.reaction_reach = x * 1e-3,
+            "reaction_depth" => k2.reaction_depth = x * 1e-3,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {

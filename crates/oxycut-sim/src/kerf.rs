@@ -287,6 +287,17 @@ pub struct KerfParams {
     /// own depth (with `edge_from_burn_depth`, the burn depth's edge there). It replaces
     /// `exact_bridge_depth`.
     pub deposit_at_freezing_depth: bool,
+    /// How far beside a burning cell its reaction heat reaches, m (default 0: the next cell
+    /// each way, the calibrated model). The film of burning steel passes its heat to the
+    /// steel it wets, over a distance that is the flow's, not the grid's; given to the next
+    /// cell alone, the heat reaches 0.375 mm into the wall on 0.375 mm cells and 0.19 mm on
+    /// 0.1875 mm cells, and the columns beside a slow ½ in cut's kerf stall for want of
+    /// ignition on the finer grid (SIM_STATUS.md, session 15). With this each way's share is
+    /// spread evenly over the cells within the reach, up to the first open one. Finite, ≥ 0.
+    pub reaction_reach: f64,
+    /// How far below a burning cell its reaction heat reaches, m (default 0: the next cell
+    /// down, the calibrated model); as `reaction_reach`, down the column. Finite, ≥ 0.
+    pub reaction_depth: f64,
 }
 
 impl Default for KerfParams {
@@ -327,6 +338,8 @@ impl Default for KerfParams {
             reach_at_face: false,
             edge_from_burn_depth: false,
             deposit_at_freezing_depth: false,
+            reaction_reach: 0.0,
+            reaction_depth: 0.0,
         }
     }
 }
@@ -367,6 +380,8 @@ impl KerfParams {
         unit_interval("oxygen_use", self.oxygen_use)?;
         non_negative("slag_temperature", self.slag_temperature)?;
         unit_interval("oxygen_purity", self.oxygen_purity)?;
+        non_negative("reaction_reach", self.reaction_reach)?;
+        non_negative("reaction_depth", self.reaction_depth)?;
         // The switches that act at the slag's temperature need one.
         let needs_slag = [
             ("slag_runoff", self.slag_runoff),
@@ -489,6 +504,58 @@ pub struct Kerf {
     front: Vec<Burning>,
     /// Scratch: the columns cut through under the oxygen this step, and the depth it would burn.
     through_columns: Vec<(usize, f64)>,
+    /// Scratch: the cells that take a burning cell's reaction heat, and their weights.
+    sharers: Vec<(usize, f64)>,
+}
+
+/// The solid cells that take the reaction heat of the cell burning at `(ix, iy, iz)`, with
+/// their weights (module docs): below, `downward_weight` in all, and beside, 1 each way; each
+/// way's weight spread evenly over the cells within `reaction_depth` / `reaction_reach` of it
+/// (at least the next cell), up to the first open one or the plate's edge.
+fn reaction_sharers(
+    plate: &Plate,
+    (ix, iy, iz): (usize, usize, usize),
+    p: &KerfParams,
+    sharers: &mut Vec<(usize, f64)>,
+) {
+    sharers.clear();
+    let (nx, ny, nz) = plate.dims();
+    let (h, dz) = (plate.params().cell, plate.dz());
+    // (step in x, y, z; the weight of the way; its reach; the cells' spacing)
+    let ways = [
+        ((0, 0, 1), p.downward_weight, p.reaction_depth, dz),
+        ((1, 0, 0), 1.0, p.reaction_reach, h),
+        ((-1, 0, 0), 1.0, p.reaction_reach, h),
+        ((0, 1, 0), 1.0, p.reaction_reach, h),
+        ((0, -1, 0), 1.0, p.reaction_reach, h),
+    ];
+    for ((sx, sy, sz), weight, reach, spacing) in ways {
+        let cells = if reach > spacing {
+            (reach / spacing - 1e-9).ceil() as usize
+        } else {
+            1
+        };
+        for k in 1..=cells {
+            let at = |c: usize, s: isize, n: usize| {
+                c.checked_add_signed(s * k as isize).filter(|&c| c < n)
+            };
+            let Some(j) = at(ix, sx, nx)
+                .zip(at(iy, sy, ny))
+                .zip(at(iz, sz, nz))
+                .and_then(|((x, y), z)| plate.index(x, y, z))
+                .filter(|&j| !plate.is_open(j))
+            else {
+                break;
+            };
+            // The share of the reach this cell's span covers.
+            let share = if cells == 1 {
+                1.0
+            } else {
+                ((k as f64 * spacing).min(reach) - (k - 1) as f64 * spacing) / reach
+            };
+            sharers.push((j, weight * share));
+        }
+    }
 }
 
 /// Melt that ran off the kerf, m³, by the face of the cell it left through: the first of its
@@ -647,6 +714,7 @@ impl Kerf {
             burn_depth: vec![0.0; nx * ny],
             front: Vec::new(),
             through_columns: Vec::new(),
+            sharers: Vec::new(),
         })
     }
 
@@ -1039,7 +1107,7 @@ impl Kerf {
         if db <= 0.0 || plate.is_open(i) {
             return;
         }
-        let (nx, ny, _) = plate.dims();
+        let (nx, _, _) = plate.dims();
         let p = self.params;
         if let Some(burnt) = self.burnt.get_mut(i) {
             *burnt += db;
@@ -1084,36 +1152,22 @@ impl Kerf {
         // The reaction's melt film runs down and along the front: the heat goes to the steel
         // below and beside the burning cell, which itself is being removed; to the cell alone
         // when nothing else is left.
-        let neighbours = [
-            (plate.index(ix, iy, iz + 1), p.downward_weight),
-            (
-                (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten(),
-                1.0,
-            ),
-            (ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)), 1.0),
-            (
-                (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten(),
-                1.0,
-            ),
-            (iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)), 1.0),
-        ];
-        let total: f64 = neighbours
-            .iter()
-            .filter_map(|&(j, w)| j.filter(|&j| !plate.is_open(j)).map(|_| w))
-            .sum();
+        let mut sharers = std::mem::take(&mut self.sharers);
+        reaction_sharers(plate, (ix, iy, iz), &p, &mut sharers);
+        let total: f64 = sharers.iter().map(|&(_, w)| w).sum();
         if total > 0.0 {
-            for (j, w) in neighbours {
-                if let Some(j) = j.filter(|&j| !plate.is_open(j)) {
-                    plate.add_energy(j, heat * w / total);
-                }
+            for &(j, w) in &sharers {
+                plate.add_energy(j, heat * w / total);
             }
         } else {
             // The last sliver of a column: nothing is left to hold it or to take the heat,
             // the jet blows it out with the slag — its enthalpy and the reaction's heat.
             self.slag_heat += (e_cell + released) * cell_mass;
             self.open(plate, i);
+            self.sharers = sharers;
             return;
         }
+        self.sharers = sharers;
         if stays > 0.0 && slag > 0.0 {
             // Outside the stream's reach, and not in its path, the slag is not blown out: it
             // runs into the kerf.
@@ -1868,6 +1922,91 @@ mod tests {
         let gained = plate.total_enthalpy() - before;
         let balance = kerf.reaction_heat() - kerf.slag_heat();
         Ok((kerf, gained, balance))
+    }
+
+    /// The reaction heat's sharers: the next cell each way by default; with a reach, each
+    /// way's weight spread over the cells within it by the share of the reach each spans, up
+    /// to the first open cell. By hand, 0.25 mm cells and a 0.375 mm reach: 2/3 to the next
+    /// cell, 1/3 to the one after; 0.5 mm layers and a 1.25 mm depth: 0.4, 0.4 and 0.2 of the
+    /// downward weight.
+    #[test]
+    fn the_reaction_heat_reaches_a_physical_distance() -> Result<(), SimError> {
+        let fine = PlateParams {
+            length: 0.01,
+            width: 0.006,
+            cell: 0.25e-3,
+            thickness: 4e-3,
+            layers: 8,
+            ..PlateParams::default()
+        };
+        let mut grid = Plate::new(fine)?;
+        let c = grid.center_row();
+        let at =
+            |plate: &Plate, ix: usize, iy: usize, iz: usize| plate.index(ix, iy, iz).unwrap_or(0);
+        let beyond_open = at(&grid, 8, c, 2);
+        grid.set_open(beyond_open, true, None);
+        let weights = |params: &KerfParams| {
+            let mut sharers = Vec::new();
+            reaction_sharers(&grid, (10, c, 2), params, &mut sharers);
+            sharers
+        };
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        let next = weights(&KerfParams::default());
+        let expected = [
+            (at(&grid, 10, c, 3), 3.0),
+            (at(&grid, 11, c, 2), 1.0),
+            (at(&grid, 9, c, 2), 1.0),
+            (at(&grid, 10, c + 1, 2), 1.0),
+            (at(&grid, 10, c - 1, 2), 1.0),
+        ];
+        assert_eq!(next, expected);
+        let reach = KerfParams {
+            reaction_reach: 0.375e-3,
+            reaction_depth: 1.25e-3,
+            ..KerfParams::default()
+        };
+        let spread = weights(&reach);
+        let expected = [
+            (at(&grid, 10, c, 3), 1.2),
+            (at(&grid, 10, c, 4), 1.2),
+            (at(&grid, 10, c, 5), 0.6),
+            (at(&grid, 11, c, 2), 2.0 / 3.0),
+            (at(&grid, 12, c, 2), 1.0 / 3.0),
+            // The open cell at x = 8 stops the reach: the heat does not cross the gap.
+            (at(&grid, 9, c, 2), 2.0 / 3.0),
+            (at(&grid, 10, c + 1, 2), 2.0 / 3.0),
+            (at(&grid, 10, c + 2, 2), 1.0 / 3.0),
+            (at(&grid, 10, c - 1, 2), 2.0 / 3.0),
+            (at(&grid, 10, c - 2, 2), 1.0 / 3.0),
+        ];
+        assert_eq!(spread.len(), expected.len(), "{spread:?}");
+        for (&(j, w), &(k, v)) in spread.iter().zip(&expected) {
+            assert!(j == k && near(w, v), "{spread:?}");
+        }
+        // A reach shorter than a cell still reaches the next one, with the whole weight.
+        let short = KerfParams {
+            reaction_reach: 0.1e-3,
+            reaction_depth: 0.1e-3,
+            ..KerfParams::default()
+        };
+        assert_eq!(weights(&short), next);
+        // Spread or not, the plate gains the reaction heat less what the slag carries out.
+        let mut hot = Plate::new(fine)?;
+        let n = hot.dims();
+        for i in 0..n.0 * n.1 * n.2 {
+            hot.set_open(i, false, Some(1000.0));
+        }
+        let burn = KerfParams {
+            melt: 5000.0, // nothing runs off: the balance is the burn's alone
+            ..reach
+        };
+        let (kerf, gained, balance) = burn_under_the_jet(burn, &mut hot)?;
+        assert!(kerf.reaction_heat() > 0.0);
+        assert!(
+            (gained - balance).abs() < 1e-9 * kerf.reaction_heat(),
+            "gained {gained} J, balance {balance} J"
+        );
+        Ok(())
     }
 
     /// The last sliver of a column, with no steel beside or below it to take its reaction
