@@ -15,7 +15,8 @@
 //!   at or above ignition, its burnt fraction rising at `u_ox·φ/dz` (`u_ox`: the oxygen-limited
 //!   speed of the front). Each kilogram of cell burnt releases `f_ox·ΔH_ox`, of which the share
 //!   `β` heats the steel (the rest leaves with the slag); that heat goes to the remaining steel
-//!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell. A cell burnt
+//!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell, the next
+//!   cell or, with `reaction_depth` / `reaction_reach`, the cells that far. A cell burnt
 //!   through is removed; so is the last sliver of a column (nothing holds it). Frozen melt that
 //!   the stream reaches is re-cut like steel.
 //! - **Oxygen supply** (opt-in, `oxygen_flow` > 0; notes, "oxygen-supply limit"): the jet can
