@@ -1160,15 +1160,15 @@ impl Kerf {
             for &(j, w) in &sharers {
                 plate.add_energy(j, heat * w / total);
             }
-        } else {
+        }
+        self.sharers = sharers;
+        if total <= 0.0 {
             // The last sliver of a column: nothing is left to hold it or to take the heat,
             // the jet blows it out with the slag — its enthalpy and the reaction's heat.
             self.slag_heat += (e_cell + released) * cell_mass;
             self.open(plate, i);
-            self.sharers = sharers;
             return;
         }
-        self.sharers = sharers;
         if stays > 0.0 && slag > 0.0 {
             // Outside the stream's reach, and not in its path, the slag is not blown out: it
             // runs into the kerf.
