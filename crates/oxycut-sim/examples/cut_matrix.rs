@@ -108,6 +108,7 @@ fn main() {
             "reach_at_face" => k2.reach_at_face = x > 0.0,
             "reaction_reach" => k2.reaction_reach = x * 1e-3,
             "reaction_depth" => k2.reaction_depth = x * 1e-3,
+            "reaction_film" => k2.reaction_film = x * 1e-3,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {

@@ -16,7 +16,9 @@
 //!   speed of the front). Each kilogram of cell burnt releases `f_ox·ΔH_ox`, of which the share
 //!   `β` heats the steel (the rest leaves with the slag); that heat goes to the remaining steel
 //!   below (weight `downward_weight`) and beside (weight 1 each) the burning cell, the next
-//!   cell or, with `reaction_depth` / `reaction_reach`, the cells that far. A cell burnt
+//!   cell or, with `reaction_depth` / `reaction_reach`, the cells that far; with
+//!   `reaction_film` the next cell beside holds its share in a film at its face, thinner than
+//!   the cell, which leaves as a molten layer once it reaches the melting point. A cell burnt
 //!   through is removed; so is the last sliver of a column (nothing holds it). Frozen melt that
 //!   the stream reaches is re-cut like steel.
 //! - **Oxygen supply** (opt-in, `oxygen_flow` > 0; notes, "oxygen-supply limit"): the jet can
@@ -299,6 +301,15 @@ pub struct KerfParams {
     /// How far below a burning cell its reaction heat reaches, m (default 0: the next cell
     /// down, the calibrated model); as `reaction_reach`, down the column. Finite, ≥ 0.
     pub reaction_depth: f64,
+    /// How thick the film at a wall's face is that takes the reaction heat of a cell burning
+    /// beside it, m (default 0: the heat goes into the cell's mean, the calibrated model).
+    /// While a cell burns its heat is conducted only about `√(α·dz/u_ox)` ≈ 0.1–0.15 mm into
+    /// the wall, thinner than every grid (SIM_STATUS.md, session 16), so what melts there is
+    /// decided below the cell size. With this the heat each face neighbour takes is held in a
+    /// film this thick at the face toward the burning cell, relaxing into the cell over
+    /// `δ²/α`; when the film reaches the melting point it leaves as a molten layer does (the
+    /// stream blows out its share at that face, the rest runs off). Finite, ≥ 0.
+    pub reaction_film: f64,
 }
 
 impl Default for KerfParams {
@@ -341,6 +352,7 @@ impl Default for KerfParams {
             deposit_at_freezing_depth: false,
             reaction_reach: 0.0,
             reaction_depth: 0.0,
+            reaction_film: 0.0,
         }
     }
 }
@@ -383,6 +395,7 @@ impl KerfParams {
         unit_interval("oxygen_purity", self.oxygen_purity)?;
         non_negative("reaction_reach", self.reaction_reach)?;
         non_negative("reaction_depth", self.reaction_depth)?;
+        non_negative("reaction_film", self.reaction_film)?;
         // The switches that act at the slag's temperature need one.
         let needs_slag = [
             ("slag_runoff", self.slag_runoff),
@@ -507,6 +520,15 @@ pub struct Kerf {
     through_columns: Vec<(usize, f64)>,
     /// Scratch: the cells that take a burning cell's reaction heat, and their weights.
     sharers: Vec<(usize, f64)>,
+    /// With `reaction_film`, the reaction heat each cell holds in the film at its face, J per
+    /// kg of the cell (part of its enthalpy), as of `film_time`; empty without a film.
+    film: Vec<f64>,
+    /// When each cell's film was last updated, s of kerf time.
+    film_time: Vec<f64>,
+    /// The kerf's own clock, s: the sum of its steps.
+    time: f64,
+    /// The current step's length, s.
+    dt: f64,
 }
 
 /// The solid cells that take the reaction heat of the cell burning at `(ix, iy, iz)`, with
@@ -716,6 +738,18 @@ impl Kerf {
             front: Vec::new(),
             through_columns: Vec::new(),
             sharers: Vec::new(),
+            film: if params.reaction_film > 0.0 {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
+            film_time: if params.reaction_film > 0.0 {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
+            time: 0.0,
+            dt: 0.0,
         })
     }
 
@@ -984,6 +1018,8 @@ impl Kerf {
     /// [`SimError::InvalidParameter`] for a negative or non-finite `dt`.
     pub fn step(&mut self, plate: &mut Plate, dt: f64, jet: &Jet) -> Result<(), SimError> {
         non_negative("dt", dt)?;
+        self.time += dt;
+        self.dt = dt;
         self.burn(plate, dt, jet);
         self.melt_and_run_off(plate, jet);
         Ok(())
@@ -1054,7 +1090,7 @@ impl Kerf {
                 if limited {
                     front.push(burning);
                 } else {
-                    self.burn_cell(plate, burning, heat_per_burnt, cell_mass);
+                    self.burn_cell(plate, jet, burning, heat_per_burnt, cell_mass);
                 }
             }
         }
@@ -1075,7 +1111,7 @@ impl Kerf {
                 }
             }
             for &burning in &front {
-                self.burn_cell(plate, burning, heat_per_burnt, cell_mass);
+                self.burn_cell(plate, jet, burning, heat_per_burnt, cell_mass);
             }
             // A column cut through would burn deeper at the rate the deepest layer burnt.
             for (_, depth) in &mut through_columns {
@@ -1095,7 +1131,14 @@ impl Kerf {
     /// the cell burnt) goes to the steel below and beside it (module docs); a cell burnt
     /// through is removed. With a slag temperature the burnt part leaves with the slag's
     /// enthalpy, and a cell burnt through leaves its own to the same neighbours.
-    fn burn_cell(&mut self, plate: &mut Plate, b: Burning, heat_per_burnt: f64, cell_mass: f64) {
+    fn burn_cell(
+        &mut self,
+        plate: &mut Plate,
+        jet: &Jet,
+        b: Burning,
+        heat_per_burnt: f64,
+        cell_mass: f64,
+    ) {
         let Burning {
             ix,
             iy,
@@ -1161,6 +1204,28 @@ impl Kerf {
                 plate.add_energy(j, heat * w / total);
             }
         }
+        // With a film, the face neighbours beside hold their share at the face toward this
+        // cell (`face` as in `melt_and_run_off`, seen from the neighbour).
+        let mut films = [None; 4];
+        if !self.film.is_empty() && total > 0.0 {
+            let (nx, ny, _) = plate.dims();
+            let beside = [
+                ((ix + 1 < nx).then_some(ix + 1).map(|x| (x, iy)), 1),
+                (ix.checked_sub(1).map(|x| (x, iy)), 0),
+                ((iy + 1 < ny).then_some(iy + 1).map(|y| (ix, y)), 3),
+                (iy.checked_sub(1).map(|y| (ix, y)), 2),
+            ];
+            for (slot, (at, face)) in films.iter_mut().zip(beside) {
+                let Some((jx, jy)) = at else { continue };
+                let Some(j) = plate.index(jx, jy, iz) else {
+                    continue;
+                };
+                if let Some(&(_, w)) = sharers.iter().find(|&&(s, _)| s == j) {
+                    self.add_to_film(plate, j, heat * w / total);
+                    *slot = Some(((jx, jy, iz), j, face));
+                }
+            }
+        }
         self.sharers = sharers;
         if total <= 0.0 {
             // The last sliver of a column: nothing is left to hold it or to take the heat,
@@ -1180,6 +1245,142 @@ impl Kerf {
         if through {
             self.open(plate, i);
         }
+        for (at, j, face) in films.into_iter().flatten() {
+            self.shed_film(plate, jet, at, j, face);
+        }
+    }
+
+    /// Adds `de` J/kg of reaction heat, released over the current step, to cell `j`'s face film
+    /// (`reaction_film`). The film's heat relaxes into the cell over `τ = δ²/α`: what it held
+    /// since it was last set by `exp(−Δt/τ)`, and the step's heat, arriving evenly over the
+    /// step `dt`, by `(τ/dt)·(1 − exp(−dt/τ))`, so that a steady flux holds `flux·τ` in the
+    /// film whatever the step (the grid sets the step).
+    fn add_to_film(&mut self, plate: &Plate, j: usize, de: f64) {
+        let tau = self.film_tau(plate, j);
+        let (now, dt) = (self.time, self.dt);
+        let kept = if dt > 0.0 {
+            tau / dt * -(-dt / tau).exp_m1()
+        } else {
+            1.0
+        };
+        if let (Some(f), Some(since)) = (self.film.get_mut(j), self.film_time.get_mut(j)) {
+            *f = (*f * (-(now - *since) / tau).exp() + de * kept).max(0.0);
+            *since = now;
+        }
+    }
+
+    /// How long cell `j`'s face film takes to relax into the cell, s: `δ²/α` at the cell's
+    /// temperature.
+    fn film_tau(&self, plate: &Plate, j: usize) -> f64 {
+        let delta = self.params.reaction_film;
+        let t = plate.temperature_at(j);
+        let tables = plate.tables();
+        let c = 0.5 * (tables.enthalpy(t + 1.0) - tables.enthalpy(t - 1.0));
+        let alpha = tables.conductivity(t) / (crate::steel::DENSITY * c.max(f64::MIN_POSITIVE));
+        delta * delta / alpha.max(f64::MIN_POSITIVE)
+    }
+
+    /// The specific enthalpy at wall cell `j`'s face, `e_face` read from the cells' means,
+    /// with what its face film holds now (`reaction_film`): the film, `δ/h` of the cell, is
+    /// `F·(h/δ − 1)` above the mean that already counts its heat `F`.
+    fn with_film(&self, plate: &Plate, j: usize, e_face: f64) -> f64 {
+        let (Some(&f), Some(&since)) = (self.film.get(j), self.film_time.get(j)) else {
+            return e_face;
+        };
+        if f <= 0.0 {
+            return e_face;
+        }
+        let held = f * (-(self.time - since) / self.film_tau(plate, j)).exp();
+        let layer = (self.params.reaction_film / self.cell).min(1.0);
+        e_face + held * (1.0 / layer - 1.0)
+    }
+
+    /// Sheds cell `j`'s face film (`reaction_film`) if it has reached the melting point: the
+    /// film, `δ/h` of the cell, holds the film's heat above the rest of the cell's enthalpy;
+    /// it leaves through `face` as a molten layer does (`shed`), and takes that heat with it.
+    /// In the stream (all of the face cleared) molten steel keeps burning, so it stays.
+    fn shed_film(
+        &mut self,
+        plate: &mut Plate,
+        jet: &Jet,
+        (ix, iy, iz): (usize, usize, usize),
+        j: usize,
+        face: usize,
+    ) {
+        let p = self.params;
+        let Some(&film) = self.film.get(j) else {
+            return;
+        };
+        if film <= 0.0 || plate.is_open(j) {
+            return;
+        }
+        let gone = self.burnt.get(j).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+        let left = 1.0 - gone;
+        let layer = (p.reaction_film / self.cell).min(left);
+        if layer <= 0.0 {
+            return;
+        }
+        let e_cell = plate.enthalpy_at(j);
+        let e_film = e_cell - film + film / layer;
+        if plate.tables().temperature(e_film) < p.melt {
+            return;
+        }
+        let cleared = if p.reach_at_face {
+            self.cleared_face_share(plate, jet, ix, iy, face)
+        } else {
+            self.cleared_share(plate, jet, ix, iy)
+        };
+        if cleared >= 1.0 && !p.blow_out_melt {
+            return;
+        }
+        if let Some(f) = self.film.get_mut(j) {
+            *f = 0.0;
+        }
+        let (molten, e_melt) = if left - layer < MIN_LAYER {
+            // The film and the sliver behind it leave together, with the cell's enthalpy.
+            self.open(plate, j);
+            self.runoff_cells += 1;
+            (left, e_cell)
+        } else {
+            let e_rest = (left * e_cell - layer * e_film) / (left - layer);
+            plate.add_energy(j, e_rest - e_cell);
+            if let Some(b) = self.burnt.get_mut(j) {
+                *b += layer;
+            }
+            (layer, e_film)
+        };
+        self.shed(plate, (ix, iy, iz), face, molten, e_melt, cleared);
+    }
+
+    /// Molten wall steel, `molten` of cell `(ix, iy, iz)` at specific enthalpy `e_melt`,
+    /// leaving through `face` (ahead, behind, the two sides, above): the stream blows out the
+    /// share `cleared` with the slag, the rest runs off (`run_down`).
+    fn shed(
+        &mut self,
+        plate: &mut Plate,
+        (ix, iy, iz): (usize, usize, usize),
+        face: usize,
+        molten: f64,
+        e_melt: f64,
+        cleared: f64,
+    ) {
+        let (h, dz) = (self.cell, plate.dz());
+        let fraction = molten * (1.0 - cleared);
+        self.slag_heat += molten * cleared * e_melt * crate::steel::DENSITY * h * h * dz;
+        self.blown_out_volume += molten * cleared * h * h * dz;
+        if fraction <= 0.0 {
+            return;
+        }
+        let volume = fraction * h * h * dz;
+        self.runoff_volume += volume;
+        let by_face = &mut self.runoff_faces;
+        match face {
+            0 => by_face.start += volume,
+            1 => by_face.front += volume,
+            2 | 3 => by_face.walls += volume,
+            _ => by_face.floor += volume,
+        }
+        self.run_down(plate, (ix, iy, iz), e_melt, fraction, 1.0);
     }
 
     fn open(&mut self, plate: &mut Plate, i: usize) {
@@ -1201,7 +1402,6 @@ impl Kerf {
     fn melt_and_run_off(&mut self, plate: &mut Plate, jet: &Jet) {
         let p = self.params;
         let (nx, ny, nz) = plate.dims();
-        let (h, dz) = (plate.params().cell, plate.dz());
         // The top edge melts under the flame ("too slow: top edge melts", notes); lower walls
         // only melt beside the front, where the stream takes the melt.
         let layers = if p.physical_runoff { nz } else { nz.min(1) };
@@ -1263,24 +1463,8 @@ impl Kerf {
                         continue;
                     };
                     // The stream blows its share out with the slag; the rest runs off.
-                    let fraction = molten * (1.0 - cleared);
-                    self.slag_heat +=
-                        molten * cleared * e_melt * crate::steel::DENSITY * h * h * dz;
-                    self.blown_out_volume += molten * cleared * h * h * dz;
-                    if fraction <= 0.0 {
-                        continue;
-                    }
-                    let volume = fraction * h * h * dz;
-                    self.runoff_volume += volume;
-                    let by_face = &mut self.runoff_faces;
                     // `face` indexes `faces`: ahead, behind, the two sides, above.
-                    match face {
-                        0 => by_face.start += volume,
-                        1 => by_face.front += volume,
-                        2 | 3 => by_face.walls += volume,
-                        _ => by_face.floor += volume,
-                    }
-                    self.run_down(plate, (ix, iy, iz), e_melt, fraction, 1.0);
+                    self.shed(plate, (ix, iy, iz), face, molten, e_melt, cleared);
                 }
             }
         }
@@ -1330,6 +1514,10 @@ impl Kerf {
             let lost = (e - e_wall) * (1.0 - chill);
             e -= lost;
             plate.add_energy(w, lost * fraction);
+            if !self.film.is_empty() {
+                // The heat the melt gives the wall stays at its face at first, as the reaction's.
+                self.add_to_film(plate, w, lost * fraction);
+            }
             if e < e_freeze {
                 // Where in the layer its enthalpy, falling exponentially towards the wall's,
                 // crosses the freezing point.
@@ -1428,7 +1616,7 @@ impl Kerf {
             _ => (c..ny).find_map(solid),
         }?;
         if !self.params.physical_runoff {
-            return Some((w, plate.enthalpy_at(w)));
+            return Some((w, self.with_film(plate, w, plate.enthalpy_at(w))));
         }
         let beyond = |y: usize| match side {
             std::cmp::Ordering::Less => y.checked_sub(1),
@@ -1446,7 +1634,7 @@ impl Kerf {
             Some(t3) if self.params.quadratic_face => (15.0 * t1 - 10.0 * t2 + 3.0 * t3) / 8.0,
             _ => t1 + 0.5 * (t1 - t2),
         };
-        Some((w, plate.tables().enthalpy(face)))
+        Some((w, self.with_film(plate, w, plate.tables().enthalpy(face))))
     }
 
     /// Frozen runoff collects in layer `iz` (and with `deposit_at_freezing_depth` at `depth`,
@@ -2949,6 +3137,151 @@ mod tests {
         Ok(())
     }
 
+    /// With `reaction_film`, the reaction heat a face neighbour takes is held in a film `δ`
+    /// thick at its face: by hand, 0.5 mm cells and a 0.1 mm film (a fifth of the cell). Heat
+    /// that leaves the film below the melting point stays; heat that brings it past melting
+    /// sheds the film (`δ·h·dz`, not the cell) with that heat, and the rest of the cell keeps
+    /// the rest of its enthalpy. The film's heat relaxes into the cell over `δ²/α`.
+    #[test]
+    fn a_wall_film_holds_the_reaction_heat_and_sheds_at_the_melting_point() -> Result<(), SimError>
+    {
+        let mut plate = kerf_plate(4, 0.0127, |_, _| 1000.0)?;
+        let params = KerfParams {
+            reaction_film: 0.1e-3,
+            ..KerfParams::default()
+        };
+        let mut kerf = Kerf::new(params, &plate)?;
+        assert!(Kerf::new(KerfParams::default(), &plate)?.film.is_empty());
+        let (nx, h, dz) = (plate.dims().0, plate.params().cell, plate.dz());
+        let (ix, iy) = (nx / 2, plate.center_row() + 2);
+        let j = plate.index(ix, iy, 1).unwrap_or(0);
+        let e = |plate: &Plate, t: f64| plate.tables().enthalpy(t);
+        let e_cell = plate.enthalpy_at(j);
+        let jet = Jet {
+            x: -1.0,
+            y: 0.0,
+            oxygen: false,
+        };
+        // Some of the heat the film needs to reach 1600 °C: at 1300 °C it stays.
+        // The film is a fifth of the cell: its heat F raises it by 5·F over the cell's own.
+        let needed = (e(&plate, 1600.0) - e_cell) / 5.0;
+        let half = (e(&plate, 1300.0) - e_cell) / 5.0;
+        plate.add_energy(j, half);
+        kerf.add_to_film(&plate, j, half);
+        kerf.shed_film(&mut plate, &jet, (ix, iy, 1), j, 3);
+        assert_eq!(kerf.runoff_volume(), 0.0);
+        assert!((kerf.film.get(j).copied().unwrap_or(0.0) - half).abs() < 1e-9 * half);
+        // The rest, in the same instant: the film is at 1600 °C and leaves.
+        plate.add_energy(j, needed - half);
+        kerf.add_to_film(&plate, j, needed - half);
+        let before = plate.enthalpy_at(j);
+        kerf.shed_film(&mut plate, &jet, (ix, iy, 1), j, 3);
+        let layer = 0.2 * h * h * dz;
+        assert!((kerf.runoff_volume() - layer).abs() < 1e-9 * layer);
+        assert!((kerf.runoff_faces().walls - layer).abs() < 1e-9 * layer);
+        assert!((kerf.burnt.get(j).copied().unwrap_or(0.0) - 0.2).abs() < 1e-12);
+        assert_eq!(kerf.film.get(j).copied(), Some(0.0));
+        assert!(!plate.is_open(j));
+        let kept = 0.8 * plate.enthalpy_at(j) + 0.2 * e(&plate, 1600.0);
+        assert!(
+            (kept - before).abs() < 1e-9 * before,
+            "{kept} against {before}"
+        );
+        assert!(
+            (plate.enthalpy_at(j) - e_cell).abs() < 1e-6 * e_cell,
+            "the film took its heat"
+        );
+        // After `δ²/α` the film holds 1/e of its heat.
+        let k = plate.index(ix + 1, iy, 1).unwrap_or(0);
+        let t = plate.temperature_at(k);
+        let c = 0.5 * (e(&plate, t + 1.0) - e(&plate, t - 1.0));
+        let tau = 0.1e-3 * 0.1e-3 * crate::steel::DENSITY * c / plate.tables().conductivity(t);
+        kerf.add_to_film(&plate, k, half);
+        kerf.time += tau;
+        kerf.add_to_film(&plate, k, 0.0);
+        let held = kerf.film.get(k).copied().unwrap_or(0.0);
+        assert!(
+            (held - half / std::f64::consts::E).abs() < 1e-9 * half,
+            "{held}"
+        );
+        // A steady flux `q` over steps of any length holds `q·τ·(1 − exp(−t/τ))`: after 3τ
+        // in 7 steps or in 40 (the cell's temperature, and so τ, unchanged).
+        let q = 1e6; // J/kg per s
+        for steps in [7, 40] {
+            let mut kerf = Kerf::new(params, &plate)?;
+            let dt = 3.0 * tau / steps as f64;
+            for _ in 0..steps {
+                kerf.time += dt;
+                kerf.dt = dt;
+                kerf.add_to_film(&plate, k, q * dt);
+            }
+            let held = kerf.film.get(k).copied().unwrap_or(0.0);
+            let expected = q * tau * (1.0 - (-3.0f64).exp());
+            assert!((held - expected).abs() < 1e-9 * expected, "{steps}: {held}");
+        }
+        Ok(())
+    }
+
+    /// With `reaction_film`, the heat runoff gives a wall stays in the wall's face film for a
+    /// while: a second parcel right behind the first meets a hotter face than the cells' means
+    /// give, loses less on its way down, and so holds more when it freezes or drains.
+    #[test]
+    fn the_heat_melt_gives_a_wall_stays_at_its_face_for_a_while() -> Result<(), SimError> {
+        let parcels = |reaction_film: f64| -> Result<(f64, f64, f64), SimError> {
+            let mut plate = kerf_plate(4, 0.0127, |_, _| 800.0)?;
+            let params = KerfParams {
+                physical_runoff: true,
+                reaction_film,
+                ..KerfParams::default()
+            };
+            let mut kerf = Kerf::new(params, &plate)?;
+            kerf.dt = 1e-4;
+            let e = plate.tables().enthalpy(1550.0);
+            let at = (15, plate.center_row() + 2, 0);
+            let first = kerf.run_down(&mut plate, at, e, 0.2, 1.0);
+            let second = kerf.run_down(&mut plate, at, e, 0.2, 1.0);
+            let held = kerf.film.iter().sum::<f64>();
+            Ok((first, second, held))
+        };
+        let (first, second, none) = parcels(0.0)?;
+        assert_eq!(none, 0.0);
+        let (film_first, film_second, held) = parcels(0.1e-3)?;
+        assert!(held > 0.0, "the walls' films hold the melt's heat");
+        assert_eq!(
+            film_first, first,
+            "the first parcel meets walls with empty films"
+        );
+        assert!(film_second > second, "{film_second} against {second} J/kg");
+        assert!(second >= first, "the first parcel warmed the walls");
+        Ok(())
+    }
+
+    /// A burn with a film puts the face neighbours' share in their films and no more: hot
+    /// steel under the standing jet, 0.1 mm films.
+    #[test]
+    fn a_burn_fills_the_face_neighbours_films() -> Result<(), SimError> {
+        let mut plate = plate()?;
+        let n = plate.dims();
+        for i in 0..n.0 * n.1 * n.2 {
+            plate.set_open(i, false, Some(1000.0));
+        }
+        let params = KerfParams {
+            reaction_film: 0.1e-3,
+            ..KerfParams::default()
+        };
+        let (kerf, ..) = burn_under_the_jet(params, &mut plate)?;
+        let mass = crate::steel::DENSITY * plate.params().cell.powi(2) * plate.dz();
+        let held: f64 = kerf.film.iter().sum::<f64>() * mass;
+        assert!(held > 0.0, "the films hold heat");
+        assert!(
+            held < kerf.reaction_heat(),
+            "{held} J of {} J",
+            kerf.reaction_heat()
+        );
+        assert!(kerf.film.iter().all(|&f| f >= 0.0 && f.is_finite()));
+        Ok(())
+    }
+
     /// A 4-layer ½ in plate at 800 °C whose kerf ends mid-plate: open through every layer
     /// up to station `end` (returned), solid from there on.
     fn kerf_ending_mid_plate() -> Result<(Plate, usize), SimError> {
@@ -3181,7 +3514,12 @@ mod tests {
                 outside: true,
                 stays,
             };
-            kerf.burn_cell(&mut plate, b, heat_per_burnt, cell_mass);
+            let jet = Jet {
+                x: -1.0,
+                y: 0.0,
+                oxygen: false,
+            };
+            kerf.burn_cell(&mut plate, &jet, b, heat_per_burnt, cell_mass);
             let gained = energy(&plate) - before;
             let expected = kerf.reaction_heat() - kerf.slag_heat();
             assert!(
