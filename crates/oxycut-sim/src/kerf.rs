@@ -222,6 +222,12 @@ pub struct KerfParams {
     /// 0.79 mm ones — so a coarser grid's melt could freeze deeper. Measured, it moves the slow ½ in
     /// cut's seal by less than 0.01 (SIM_STATUS.md, session 13).
     pub descent_from_mid_layer: bool,
+    /// Whether melt and slag run down the wall as a curtain over the height of the layer they
+    /// left (default false): the parcel is split into equal parts about `DEPTH_BIN` high,
+    /// each starting from its own depth in that layer, so where they freeze does not depend
+    /// on where the grid puts the layer's middle or its bottom. It replaces
+    /// `descent_from_mid_layer`.
+    pub descent_as_curtain: bool,
     /// Whether, with `seal_at_inspection`, the bridge's window is exactly `bridge_depth` (or
     /// `bridge_skin`) deep (default false: `⌈depth/dz⌉` whole layers). The plate's layers are
     /// its thickness over a whole number, so a depth meant as whole layers on one grid is
@@ -343,6 +349,7 @@ impl Default for KerfParams {
             slag_ahead_blown_out: false,
             seal_at_inspection: false,
             descent_from_mid_layer: false,
+            descent_as_curtain: false,
             exact_bridge_depth: false,
             sub_cell_gap: false,
             quadratic_face: false,
@@ -458,6 +465,17 @@ const SLAG_SWELL: f64 = 0.7 * (71.85 / 55.85) * (7850.0 / 5745.0) + 0.3;
 /// reach is resolved to this length on every grid (10 × 10 points on 0.5 mm cells).
 const CLEAR_SAMPLE: f64 = 50e-6;
 
+/// Where a parcel runs down the wall ([`Kerf::descend`]): the station and the side of the
+/// kerf, the layer it left, the first layer it passes, and in its own layer (chill, top, span).
+#[derive(Debug, Clone, Copy)]
+struct Descent {
+    station: usize,
+    side: std::cmp::Ordering,
+    layer: usize,
+    first: usize,
+    own: (f64, f64, f64),
+}
+
 /// A cell of the burning front: column, layer, flat index and the fraction burning this step.
 #[derive(Debug, Clone, Copy)]
 struct Burning {
@@ -520,6 +538,8 @@ pub struct Kerf {
     through_columns: Vec<(usize, f64)>,
     /// Scratch: the cells that take a burning cell's reaction heat, and their weights.
     sharers: Vec<(usize, f64)>,
+    /// Scratch: the heat a curtain of runoff gives the walls (`descent_as_curtain`).
+    curtain_heat: Vec<(usize, f64)>,
     /// With `reaction_film`, the reaction heat each cell holds in the film at its face, J per
     /// kg of the cell (part of its enthalpy), as of `film_time`; empty without a film.
     film: Vec<f64>,
@@ -738,6 +758,7 @@ impl Kerf {
             front: Vec::new(),
             through_columns: Vec::new(),
             sharers: Vec::new(),
+            curtain_heat: Vec::new(),
             film: if params.reaction_film > 0.0 {
                 vec![0.0; n]
             } else {
@@ -1473,50 +1494,120 @@ impl Kerf {
     /// A parcel of melt (or slag) leaving cell `(ix, iy, iz)`: `fraction` of a cell's mass at
     /// specific enthalpy `e` (J/kg). It creeps `creep_back` along the kerf, behind the torch,
     /// and runs down the kerf wall there — from the layer below its own, or with
-    /// `descent_from_mid_layer` from the middle of its own — giving each layer's wall
-    /// `1 − exp(−dz/chill_length)` of its enthalpy excess (half a layer's in its own); where
-    /// it falls below the freezing point it freezes, `swell` times the volume of the steel it
-    /// came from ([`deposit`](Self::deposit)). Returns the specific enthalpy it still holds
-    /// when it freezes or drains off the bottom.
+    /// `descent_from_mid_layer` from the middle of its own, or with `descent_as_curtain` from
+    /// every depth of its own — giving each layer's wall `1 − exp(−dz/chill_length)` of its
+    /// enthalpy excess (the share of the span it passes in its own); where it falls below the
+    /// freezing point it freezes, `swell` times the volume of the steel it came from
+    /// ([`deposit`](Self::deposit)). Returns the specific enthalpy it still holds when it
+    /// freezes or drains off the bottom (the mean of the curtain's parts).
     fn run_down(
         &mut self,
         plate: &mut Plate,
         (ix, iy, iz): (usize, usize, usize),
-        mut e: f64,
+        e: f64,
         fraction: f64,
         swell: f64,
     ) -> f64 {
         let p = self.params;
-        let nz = plate.dims().2;
         let chill = (-plate.dz() / p.chill_length).exp();
-        let e_freeze = plate.tables().enthalpy(p.freeze);
         let toward_middle = iy.cmp(&plate.center_row());
         let Some(sx) = ix.checked_sub((p.creep_back / plate.params().cell).round() as usize) else {
             return e;
         };
+        let dz = plate.dz();
+        if p.descent_as_curtain {
+            // Equal parts of the layer's height, each from its own middle; they run down
+            // together, so each meets the walls as they were before the curtain (the heat it
+            // gives them is added once all have passed).
+            let k = (dz / DEPTH_BIN).ceil().max(1.0) as usize;
+            let part = fraction / k as f64;
+            let mut held = 0.0;
+            let mut heat = std::mem::take(&mut self.curtain_heat);
+            heat.clear();
+            for s in 0..k {
+                let start = (iz as f64 + (s as f64 + 0.5) / k as f64) * dz;
+                let span = (iz + 1) as f64 * dz - start;
+                let own = ((-span / p.chill_length).exp(), start, span);
+                let descent = Descent {
+                    station: sx,
+                    side: toward_middle,
+                    layer: iz,
+                    first: iz,
+                    own,
+                };
+                held += self.descend(plate, descent, e, part, swell, Some(&mut heat));
+            }
+            for &(w, de) in &heat {
+                self.give_wall(plate, w, de);
+            }
+            self.curtain_heat = heat;
+            return held / k as f64;
+        }
         // From the middle of its own layer the parcel passes half of it.
         let (first, half_chill) = if p.descent_from_mid_layer {
             (iz, (-0.5 * plate.dz() / p.chill_length).exp())
         } else {
             (iz + 1, chill)
         };
+        let descent = Descent {
+            station: sx,
+            side: toward_middle,
+            layer: iz,
+            first,
+            own: (half_chill, (iz as f64 + 0.5) * dz, 0.5 * dz),
+        };
+        self.descend(plate, descent, e, fraction, swell, None)
+    }
+
+    /// Heat `de` (J/kg) that runoff gives wall cell `w`: into its mean and, with
+    /// `reaction_film`, its face film.
+    fn give_wall(&mut self, plate: &mut Plate, w: usize, de: f64) {
+        plate.add_energy(w, de);
+        if !self.film.is_empty() {
+            // The heat the melt gives the wall stays at its face at first, as the reaction's.
+            self.add_to_film(plate, w, de);
+        }
+    }
+
+    /// [`run_down`](Self::run_down)'s descent of one parcel down the wall at a station, from
+    /// layer `first`; in its own layer it passes `own` (chill, top, span). The heat it gives
+    /// the walls goes to them at once, or into `deferred` to be given later.
+    fn descend(
+        &mut self,
+        plate: &mut Plate,
+        descent: Descent,
+        mut e: f64,
+        fraction: f64,
+        swell: f64,
+        mut deferred: Option<&mut Vec<(usize, f64)>>,
+    ) -> f64 {
+        let p = self.params;
+        let nz = plate.dims().2;
+        let chill = (-plate.dz() / p.chill_length).exp();
+        let e_freeze = plate.tables().enthalpy(p.freeze);
         let dz = plate.dz();
+        let Descent {
+            station: sx,
+            side: toward_middle,
+            layer: iz,
+            first,
+            own,
+        } = descent;
         for jz in first..nz {
             let Some((w, e_wall)) = self.kerf_wall(plate, sx, jz, toward_middle) else {
                 continue; // nothing to touch in this layer: it falls freely
             };
             let (chill, top, span) = if jz == iz {
-                (half_chill, (jz as f64 + 0.5) * dz, 0.5 * dz)
+                own
             } else {
                 (chill, jz as f64 * dz, dz)
             };
             let e_in = e;
             let lost = (e - e_wall) * (1.0 - chill);
             e -= lost;
-            plate.add_energy(w, lost * fraction);
-            if !self.film.is_empty() {
-                // The heat the melt gives the wall stays at its face at first, as the reaction's.
-                self.add_to_film(plate, w, lost * fraction);
+            match deferred.as_deref_mut() {
+                Some(heat) => heat.push((w, lost * fraction)),
+                None => self.give_wall(plate, w, lost * fraction),
             }
             if e < e_freeze {
                 // Where in the layer its enthalpy, falling exponentially towards the wall's,
@@ -2471,6 +2562,56 @@ mod tests {
             assert_eq!(kerf.frozen_volume(), 0.0);
             assert_eq!(plate.enthalpy_at(own) > before, mid);
         }
+        Ok(())
+    }
+
+    /// With `descent_as_curtain` a parcel runs down from every depth of its own layer: over a
+    /// hot wall it drains with the mean, over its `k` equal parts, of `e_w + (e₀ − e_w)·
+    /// exp(−passed/L)`, each part passing the rest of its own layer below its middle and the
+    /// two layers below; over a cold wall all of it freezes, at as many depths as parts.
+    #[test]
+    fn a_curtain_runs_down_from_every_depth_of_its_own_layer() -> Result<(), SimError> {
+        let params = KerfParams {
+            descent_as_curtain: true,
+            deposit_at_freezing_depth: true,
+            ..KerfParams::default()
+        };
+        let wall = 1450.0; // above the freezing point: nothing freezes, it drains
+        let mut plate = kerf_plate(4, 0.0127, |_, _| wall)?;
+        let mut kerf = Kerf::new(params, &plate)?;
+        let (nx, c, dz, h) = (
+            plate.dims().0,
+            plate.center_row(),
+            plate.dz(),
+            plate.params().cell,
+        );
+        let (e0, ew) = (
+            plate.tables().enthalpy(1700.0),
+            plate.tables().enthalpy(wall),
+        );
+        let left = kerf.run_down(&mut plate, (nx - 1, c, 1), e0, 1.0, 1.0);
+        let k = (dz / DEPTH_BIN).ceil() as usize;
+        let expected = (0..k)
+            .map(|s| {
+                let passed = (1.0 - (s as f64 + 0.5) / k as f64) * dz + 2.0 * dz;
+                ew + (e0 - ew) * (-passed / params.chill_length).exp()
+            })
+            .sum::<f64>()
+            / k as f64;
+        assert!(
+            (left - expected).abs() < 1e-9 * e0,
+            "{left} against {expected}"
+        );
+        assert_eq!(kerf.frozen_volume(), 0.0);
+        // Over cold walls every part freezes, each in its own depth bin near the layer's top.
+        let mut plate = kerf_plate(4, 0.0127, |_, _| 300.0)?;
+        let mut kerf = Kerf::new(params, &plate)?;
+        let e = plate.tables().enthalpy(1500.0);
+        kerf.run_down(&mut plate, (nx - 1, c, 1), e, 0.5, 1.0);
+        let volume = 0.5 * h * h * dz;
+        assert!((kerf.frozen_volume() - volume).abs() < 1e-9 * volume);
+        let bins = kerf.frozen_at_depth.iter().filter(|&&v| v > 0.0).count();
+        assert!(bins >= k, "{bins} depth bins hold melt, {k} parts");
         Ok(())
     }
 
