@@ -28,7 +28,8 @@
 //!   rate, independent of the grid, and `v_max ∝ 1/d` follows from it.
 //! - **Runoff** ("too slow: top edge melts, slag re-welds to the kerf", notes): a top-layer cell
 //!   beside the kerf at the melting point and outside the stream's reach leaves the wall. It
-//!   creeps `creep_back` along the kerf, behind the torch, and runs down the kerf wall there;
+//!   creeps `creep_back` along the kerf, behind the torch, and runs down the kerf wall there
+//!   (from the layer below, or with `descent_as_curtain` from every depth of its own);
 //!   in each layer below it gives the wall the share `1 − exp(−dz/chill_length)` of its
 //!   enthalpy excess over that wall. Where its enthalpy falls below the FeO freezing point it
 //!   freezes onto that layer; off the bottom it drains away. Frozen runoff collects per station
