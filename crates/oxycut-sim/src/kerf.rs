@@ -263,6 +263,15 @@ pub struct KerfParams {
     /// temperature is washed out by the stream with the slag: with this, each step a cell
     /// burns, what it holds above the slag's enthalpy leaves with the slag.
     pub front_at_slag_temperature: bool,
+    /// Whether wall steel that melts leaves at the melting point's enthalpy (default false:
+    /// with the cell's, or its molten layer's, mean). A cell beside a burning one takes
+    /// 0.15–0.45 MJ/kg of reaction heat in one step on 0.79 mm layers, enough to carry it
+    /// tens of degrees past the melting point before the step lets it go; the step is the
+    /// grid's, so the melt of the top 2 mm left at 1530–1541 °C on 0.25 mm cells and
+    /// 1509–1519 °C on 0.1875 mm cells, and froze 0.37 mm deeper (SIM_STATUS.md, session 17).
+    /// With this the overshoot stays in the wall: a cell's in the cell behind it (or with the
+    /// melt if there is none), a molten layer's in the rest of its cell.
+    pub melt_at_melting_point: bool,
     /// Whether the stream's reach over a melting wall cell is read at the face the melt would
     /// leave through (default false: at the cell's centre, the calibrated model). The kerf's
     /// front advances a column at a time; the face it exposes lies half a cell closer to the
@@ -355,6 +364,7 @@ impl Default for KerfParams {
             sub_cell_gap: false,
             quadratic_face: false,
             front_at_slag_temperature: false,
+            melt_at_melting_point: false,
             reach_at_face: false,
             edge_from_burn_depth: false,
             deposit_at_freezing_depth: false,
@@ -1645,11 +1655,19 @@ impl Kerf {
         let t1 = plate.temperature_at(i);
         let gone = self.burnt.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0);
         if t1 >= p.melt {
-            let e = plate.enthalpy_at(i);
+            let mut e = plate.enthalpy_at(i);
             self.open(plate, i);
             self.runoff_cells += 1;
             // The calibrated model runs off whole cells, whatever burnt of them.
             let fraction = if p.physical_runoff { 1.0 - gone } else { 1.0 };
+            if let Some(j) = opposite.filter(|_| p.melt_at_melting_point) {
+                let e_melt = plate.tables().enthalpy(p.melt);
+                if e > e_melt {
+                    // The step's overshoot past melting stays in the wall behind it.
+                    plate.add_energy(j, (e - e_melt) * fraction);
+                    e = e_melt;
+                }
+            }
             return Some((fraction, e));
         }
         if !p.physical_runoff {
@@ -1665,7 +1683,11 @@ impl Kerf {
         if layer < MIN_LAYER {
             return None;
         }
-        let e = plate.tables().enthalpy(0.5 * (face + p.melt));
+        let mut e = plate.tables().enthalpy(0.5 * (face + p.melt));
+        if p.melt_at_melting_point {
+            // The step's overshoot stays in the rest of the cell.
+            e = e.min(plate.tables().enthalpy(p.melt));
+        }
         let left = 1.0 - gone;
         let e_cell = plate.enthalpy_at(i);
         if left - layer < MIN_LAYER {
@@ -3421,6 +3443,54 @@ mod tests {
             kerf.reaction_heat()
         );
         assert!(kerf.film.iter().all(|&f| f >= 0.0 && f.is_finite()));
+        Ok(())
+    }
+
+    /// With `melt_at_melting_point` wall steel leaves at the melting point's enthalpy and the
+    /// step's overshoot stays in the wall: a cell at 1550 °C runs off at 1500 °C and the cell
+    /// behind it gains the difference; a molten layer whose face is at 1550 °C leaves at
+    /// 1500 °C, not 1525 °C, and the rest of its cell keeps the rest.
+    #[test]
+    fn melt_leaves_at_the_melting_point_and_its_overshoot_stays() -> Result<(), SimError> {
+        let wall = |iz: usize, d: usize| match (iz, d) {
+            (0, 2) => 1550.0,
+            (1, 2) => 1450.0,
+            (1, 3) => 1250.0,
+            _ => 800.0,
+        };
+        let params = KerfParams {
+            physical_runoff: true,
+            melt_at_melting_point: true,
+            ..KerfParams::default()
+        };
+        let mut plate = kerf_plate(4, 0.0127, wall)?;
+        let mut kerf = Kerf::new(params, &plate)?;
+        let e = |plate: &Plate, t: f64| plate.tables().enthalpy(t);
+        let (nx, c) = (plate.dims().0, plate.center_row());
+        let at = |plate: &Plate, iy: usize, iz: usize| plate.index(nx / 2, iy, iz).unwrap_or(0);
+        let (cell, behind) = (at(&plate, c + 2, 0), at(&plate, c + 3, 0));
+        let before = plate.enthalpy_at(behind);
+        let (fraction, e_melt) = kerf
+            .molten_layer(&mut plate, cell, Some(behind))
+            .unwrap_or_default();
+        assert_eq!(fraction, 1.0);
+        assert!((e_melt - e(&plate, 1500.0)).abs() < 1e-6 * e_melt);
+        let gained = plate.enthalpy_at(behind) - before;
+        let overshoot = e(&plate, 1550.0) - e(&plate, 1500.0);
+        assert!(
+            (gained - overshoot).abs() < 1e-6 * overshoot,
+            "{gained} against {overshoot}"
+        );
+        // A face layer: a quarter of the cell past 1500 °C leaves at 1500 °C.
+        let (cell, behind) = (at(&plate, c + 2, 1), at(&plate, c + 3, 1));
+        let e_wall = plate.enthalpy_at(cell);
+        let (layer, e_layer) = kerf
+            .molten_layer(&mut plate, cell, Some(behind))
+            .unwrap_or_default();
+        assert!((layer - 0.25).abs() < 1e-12);
+        assert!((e_layer - e(&plate, 1500.0)).abs() < 1e-6 * e_layer);
+        let kept = 0.75 * plate.enthalpy_at(cell) + 0.25 * e_layer;
+        assert!((kept - e_wall).abs() < 1e-9 * e_wall);
         Ok(())
     }
 
