@@ -323,8 +323,11 @@ pub struct KerfParams {
     /// the wall, thinner than every grid (SIM_STATUS.md, session 16), so what melts there is
     /// decided below the cell size. With this the heat each face neighbour takes is held in a
     /// film this thick at the face toward the burning cell, relaxing into the cell over
-    /// `δ²/α`; when the film reaches the melting point it leaves as a molten layer does (the
-    /// stream blows out its share at that face, the rest runs off). Finite, ≥ 0.
+    /// `δ²/α`; when, at a burn beside it, the film has reached the melting point it leaves as a
+    /// molten layer does (the stream blows out its share at that face, the rest runs off). The
+    /// heat runoff gives a wall goes into its film too. A cell holds one film, whichever face
+    /// the heat came through (a simplification: most cells have one face open). Needs
+    /// `physical_runoff`. Finite, ≥ 0.
     pub reaction_film: f64,
 }
 
@@ -415,6 +418,14 @@ impl KerfParams {
         non_negative("reaction_depth", self.reaction_depth)?;
         non_negative("reaction_film", self.reaction_film)?;
         // The switches that act at the slag's temperature need one.
+        if self.reaction_film > 0.0 && !self.physical_runoff {
+            // Films shed part-cells at every depth, as molten layers do only with it.
+            return Err(SimError::InvalidParameter {
+                field: "reaction_film",
+                value: self.reaction_film,
+                reason: "needs physical_runoff",
+            });
+        }
         let needs_slag = [
             ("slag_runoff", self.slag_runoff),
             ("front_at_slag_temperature", self.front_at_slag_temperature),
@@ -1253,7 +1264,7 @@ impl Kerf {
                     continue;
                 };
                 if let Some(&(_, w)) = sharers.iter().find(|&&(s, _)| s == j) {
-                    self.add_to_film(plate, j, heat * w / total);
+                    self.add_to_film(plate, j, heat * w / total, true);
                     *slot = Some(((jx, jy, iz), j, face));
                 }
             }
@@ -1282,15 +1293,15 @@ impl Kerf {
         }
     }
 
-    /// Adds `de` J/kg of reaction heat, released over the current step, to cell `j`'s face film
-    /// (`reaction_film`). The film's heat relaxes into the cell over `τ = δ²/α`: what it held
-    /// since it was last set by `exp(−Δt/τ)`, and the step's heat, arriving evenly over the
-    /// step `dt`, by `(τ/dt)·(1 − exp(−dt/τ))`, so that a steady flux holds `flux·τ` in the
-    /// film whatever the step (the grid sets the step).
-    fn add_to_film(&mut self, plate: &Plate, j: usize, de: f64) {
+    /// Adds `de` J/kg of heat to cell `j`'s face film (`reaction_film`). The film's heat relaxes
+    /// into the cell over `τ = δ²/α`: what it held since it was last set by `exp(−Δt/τ)`, and
+    /// heat released evenly `over_the_step` (the reaction's) by `(τ/dt)·(1 − exp(−dt/τ))`, so
+    /// that a steady flux holds `flux·τ` in the film whatever the step (the grid sets the
+    /// step); heat that arrives at once (runoff's) whole.
+    fn add_to_film(&mut self, plate: &Plate, j: usize, de: f64, over_the_step: bool) {
         let tau = self.film_tau(plate, j);
         let (now, dt) = (self.time, self.dt);
-        let kept = if dt > 0.0 {
+        let kept = if over_the_step && dt > 0.0 {
             tau / dt * -(-dt / tau).exp_m1()
         } else {
             1.0
@@ -1309,7 +1320,7 @@ impl Kerf {
         let tables = plate.tables();
         let c = 0.5 * (tables.enthalpy(t + 1.0) - tables.enthalpy(t - 1.0));
         let alpha = tables.conductivity(t) / (crate::steel::DENSITY * c.max(f64::MIN_POSITIVE));
-        delta * delta / alpha.max(f64::MIN_POSITIVE)
+        (delta * delta / alpha.max(f64::MIN_POSITIVE)).max(f64::MIN_POSITIVE)
     }
 
     /// The specific enthalpy at wall cell `j`'s face, `e_face` read from the cells' means,
@@ -1323,7 +1334,11 @@ impl Kerf {
             return e_face;
         }
         let held = f * (-(self.time - since) / self.film_tau(plate, j)).exp();
-        let layer = (self.params.reaction_film / self.cell).min(1.0);
+        let gone = self.burnt.get(j).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+        let layer = (self.params.reaction_film / self.cell).min(1.0 - gone);
+        if layer <= 0.0 {
+            return e_face;
+        }
         e_face + held * (1.0 / layer - 1.0)
     }
 
@@ -1353,9 +1368,13 @@ impl Kerf {
             return;
         }
         let e_cell = plate.enthalpy_at(j);
-        let e_film = e_cell - film + film / layer;
+        let mut e_film = e_cell - film + film / layer;
         if plate.tables().temperature(e_film) < p.melt {
             return;
+        }
+        if p.melt_at_melting_point {
+            // The overshoot stays in the rest of the cell.
+            e_film = e_film.min(plate.tables().enthalpy(p.melt));
         }
         let cleared = if p.reach_at_face {
             self.cleared_face_share(plate, jet, ix, iy, face)
@@ -1422,6 +1441,10 @@ impl Kerf {
         }
         if let Some(b) = self.burnt.get_mut(i) {
             *b = 1.0;
+        }
+        // What held a film at its face has left.
+        if let Some(f) = self.film.get_mut(i) {
+            *f = 0.0;
         }
     }
 
@@ -1528,8 +1551,8 @@ impl Kerf {
         let dz = plate.dz();
         if p.descent_as_curtain {
             // Equal parts of the layer's height, each from its own middle; they run down
-            // together, so each meets the walls as they were before the curtain (the heat it
-            // gives them is added once all have passed).
+            // together, so each meets the walls as warm as they were before the curtain (the
+            // heat it gives them is added once all have passed). Its cost is `k` descents.
             let k = (dz / DEPTH_BIN).ceil().max(1.0) as usize;
             let part = fraction / k as f64;
             let mut held = 0.0;
@@ -1575,8 +1598,9 @@ impl Kerf {
     fn give_wall(&mut self, plate: &mut Plate, w: usize, de: f64) {
         plate.add_energy(w, de);
         if !self.film.is_empty() {
-            // The heat the melt gives the wall stays at its face at first, as the reaction's.
-            self.add_to_film(plate, w, de);
+            // The heat the melt gives the wall stays at its face at first, as the reaction's;
+            // it arrives at once, as the parcel passes.
+            self.add_to_film(plate, w, de, false);
         }
     }
 
@@ -1700,6 +1724,10 @@ impl Kerf {
         plate.add_energy(i, e_rest - e_cell);
         if let Some(b) = self.burnt.get_mut(i) {
             *b += layer;
+        }
+        // The face that held a film has left with the layer.
+        if let Some(f) = self.film.get_mut(i) {
+            *f = 0.0;
         }
         Some((layer, e))
     }
@@ -2591,7 +2619,8 @@ mod tests {
     /// With `descent_as_curtain` a parcel runs down from every depth of its own layer: over a
     /// hot wall it drains with the mean, over its `k` equal parts, of `e_w + (e₀ − e_w)·
     /// exp(−passed/L)`, each part passing the rest of its own layer below its middle and the
-    /// two layers below; over a cold wall all of it freezes, at as many depths as parts.
+    /// two layers below; over a cold wall all of it freezes, spread over the depth bins as the
+    /// parts are.
     #[test]
     fn a_curtain_runs_down_from_every_depth_of_its_own_layer() -> Result<(), SimError> {
         let params = KerfParams {
@@ -2626,15 +2655,24 @@ mod tests {
             "{left} against {expected}"
         );
         assert_eq!(kerf.frozen_volume(), 0.0);
-        // Over cold walls every part freezes, each in its own depth bin near the layer's top.
+        // Over cold walls every part freezes, nearly each in its own depth bin.
         let mut plate = kerf_plate(4, 0.0127, |_, _| 300.0)?;
         let mut kerf = Kerf::new(params, &plate)?;
         let e = plate.tables().enthalpy(1500.0);
         kerf.run_down(&mut plate, (nx - 1, c, 1), e, 0.5, 1.0);
         let volume = 0.5 * h * h * dz;
         assert!((kerf.frozen_volume() - volume).abs() < 1e-9 * volume);
-        let bins = kerf.frozen_at_depth.iter().filter(|&&v| v > 0.0).count();
-        assert!(bins >= k, "{bins} depth bins hold melt, {k} parts");
+        // At the parcel's own station (freeze_spread shares it with its neighbours).
+        let sx = nx - 1 - (params.creep_back / h).round() as usize;
+        let bins = kerf
+            .frozen_at_depth
+            .get(sx * kerf.depth_bins..(sx + 1) * kerf.depth_bins)
+            .unwrap_or_default()
+            .iter()
+            .filter(|&&v| v > 0.0)
+            .count();
+        // Parts `dz/k` apart, a little under a bin, share one now and then.
+        assert!(bins >= k - k / 10, "{bins} depth bins hold melt, {k} parts");
         Ok(())
     }
 
@@ -3312,6 +3350,7 @@ mod tests {
         let mut plate = kerf_plate(4, 0.0127, |_, _| 1000.0)?;
         let params = KerfParams {
             reaction_film: 0.1e-3,
+            physical_runoff: true,
             ..KerfParams::default()
         };
         let mut kerf = Kerf::new(params, &plate)?;
@@ -3331,13 +3370,13 @@ mod tests {
         let needed = (e(&plate, 1600.0) - e_cell) / 5.0;
         let half = (e(&plate, 1300.0) - e_cell) / 5.0;
         plate.add_energy(j, half);
-        kerf.add_to_film(&plate, j, half);
+        kerf.add_to_film(&plate, j, half, true);
         kerf.shed_film(&mut plate, &jet, (ix, iy, 1), j, 3);
         assert_eq!(kerf.runoff_volume(), 0.0);
         assert!((kerf.film.get(j).copied().unwrap_or(0.0) - half).abs() < 1e-9 * half);
         // The rest, in the same instant: the film is at 1600 °C and leaves.
         plate.add_energy(j, needed - half);
-        kerf.add_to_film(&plate, j, needed - half);
+        kerf.add_to_film(&plate, j, needed - half, true);
         let before = plate.enthalpy_at(j);
         kerf.shed_film(&mut plate, &jet, (ix, iy, 1), j, 3);
         let layer = 0.2 * h * h * dz;
@@ -3360,9 +3399,9 @@ mod tests {
         let t = plate.temperature_at(k);
         let c = 0.5 * (e(&plate, t + 1.0) - e(&plate, t - 1.0));
         let tau = 0.1e-3 * 0.1e-3 * crate::steel::DENSITY * c / plate.tables().conductivity(t);
-        kerf.add_to_film(&plate, k, half);
+        kerf.add_to_film(&plate, k, half, true);
         kerf.time += tau;
-        kerf.add_to_film(&plate, k, 0.0);
+        kerf.add_to_film(&plate, k, 0.0, true);
         let held = kerf.film.get(k).copied().unwrap_or(0.0);
         assert!(
             (held - half / std::f64::consts::E).abs() < 1e-9 * half,
@@ -3377,7 +3416,7 @@ mod tests {
             for _ in 0..steps {
                 kerf.time += dt;
                 kerf.dt = dt;
-                kerf.add_to_film(&plate, k, q * dt);
+                kerf.add_to_film(&plate, k, q * dt, true);
             }
             let held = kerf.film.get(k).copied().unwrap_or(0.0);
             let expected = q * tau * (1.0 - (-3.0f64).exp());
@@ -3420,29 +3459,50 @@ mod tests {
         Ok(())
     }
 
-    /// A burn with a film puts the face neighbours' share in their films and no more: hot
-    /// steel under the standing jet, 0.1 mm films.
+    /// A burn with a film puts heat in the films of the cells beside the burnt ones only, and
+    /// holding it there changes no energy: hot steel under the standing jet, 0.1 mm films,
+    /// nothing melting (the plate gains the reaction heat less the slag's, as without films).
     #[test]
     fn a_burn_fills_the_face_neighbours_films() -> Result<(), SimError> {
         let mut plate = plate()?;
-        let n = plate.dims();
-        for i in 0..n.0 * n.1 * n.2 {
+        let (nx, ny, nz) = plate.dims();
+        for i in 0..nx * ny * nz {
             plate.set_open(i, false, Some(1000.0));
         }
         let params = KerfParams {
             reaction_film: 0.1e-3,
+            physical_runoff: true,
+            melt: 5000.0, // nothing runs off: the balance is the burn's alone
             ..KerfParams::default()
         };
-        let (kerf, ..) = burn_under_the_jet(params, &mut plate)?;
-        let mass = crate::steel::DENSITY * plate.params().cell.powi(2) * plate.dz();
-        let held: f64 = kerf.film.iter().sum::<f64>() * mass;
-        assert!(held > 0.0, "the films hold heat");
-        assert!(
-            held < kerf.reaction_heat(),
-            "{held} J of {} J",
-            kerf.reaction_heat()
-        );
+        let (kerf, gained, balance) = burn_under_the_jet(params, &mut plate)?;
+        assert!((gained - balance).abs() <= 1e-9 * kerf.reaction_heat());
         assert!(kerf.film.iter().all(|&f| f >= 0.0 && f.is_finite()));
+        let burnt = |i: usize| plate.is_open(i) || kerf.burnt.get(i).is_some_and(|&b| b > 0.0);
+        let mut holding = 0;
+        for iz in 0..nz {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let Some(i) = plate.index(ix, iy, iz) else {
+                        continue;
+                    };
+                    if kerf.film.get(i).is_some_and(|&f| f > 0.0) {
+                        holding += 1;
+                        let beside = [
+                            plate.index(ix + 1, iy, iz),
+                            ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz)),
+                            plate.index(ix, iy + 1, iz),
+                            iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz)),
+                        ];
+                        assert!(
+                            beside.into_iter().flatten().any(burnt),
+                            "({ix}, {iy}, {iz})"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(holding > 0, "the films hold heat");
         Ok(())
     }
 
