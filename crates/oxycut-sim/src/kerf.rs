@@ -748,6 +748,7 @@ impl Kerf {
         params.validate()?;
         let (nx, ny, nz) = plate.dims();
         let n = nx * ny * nz;
+        let film_cells = if params.reaction_film > 0.0 { n } else { 0 };
         let depth = params.window_depth();
         let depth_bin = depth / (depth / DEPTH_BIN).ceil().max(1.0);
         let depth_bins = if params.deposit_at_freezing_depth {
@@ -781,16 +782,8 @@ impl Kerf {
             through_columns: Vec::new(),
             sharers: Vec::new(),
             curtain_heat: Vec::new(),
-            film: if params.reaction_film > 0.0 {
-                vec![0.0; n]
-            } else {
-                Vec::new()
-            },
-            film_time: if params.reaction_film > 0.0 {
-                vec![0.0; n]
-            } else {
-                Vec::new()
-            },
+            film: vec![0.0; film_cells],
+            film_time: vec![0.0; film_cells],
             time: 0.0,
             dt: 0.0,
         })
@@ -956,6 +949,16 @@ impl Kerf {
             return 0.0;
         }
         self.face_share(x, y, |px, py| self.point_in_reach(jet, px, py))
+    }
+
+    /// The share of column `(ix, iy)` the stream clears where molten steel leaves through
+    /// `face`: at that face with `reach_at_face`, else over the column's top.
+    fn cleared_at(&self, plate: &Plate, jet: &Jet, ix: usize, iy: usize, face: usize) -> f64 {
+        if self.params.reach_at_face {
+            self.cleared_face_share(plate, jet, ix, iy, face)
+        } else {
+            self.cleared_share(plate, jet, ix, iy)
+        }
     }
 
     /// [`cleared_share`](Self::cleared_share) read at the exposed face `face` of column
@@ -1334,12 +1337,24 @@ impl Kerf {
             return e_face;
         }
         let held = f * (-(self.time - since) / self.film_tau(plate, j)).exp();
-        let gone = self.burnt.get(j).copied().unwrap_or(0.0).clamp(0.0, 1.0);
-        let layer = (self.params.reaction_film / self.cell).min(1.0 - gone);
+        let layer = self.film_layer(j);
         if layer <= 0.0 {
             return e_face;
         }
         e_face + held * (1.0 / layer - 1.0)
+    }
+
+    /// The share of cell `j` its face film is: `δ/h`, at most what is left of the cell.
+    fn film_layer(&self, j: usize) -> f64 {
+        let gone = self.burnt.get(j).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+        (self.params.reaction_film / self.cell).min(1.0 - gone)
+    }
+
+    /// Empties cell `j`'s face film (its face has left).
+    fn clear_film(&mut self, j: usize) {
+        if let Some(f) = self.film.get_mut(j) {
+            *f = 0.0;
+        }
     }
 
     /// Sheds cell `j`'s face film (`reaction_film`) if it has reached the melting point: the
@@ -1361,9 +1376,8 @@ impl Kerf {
         if film <= 0.0 || plate.is_open(j) {
             return;
         }
-        let gone = self.burnt.get(j).copied().unwrap_or(0.0).clamp(0.0, 1.0);
-        let left = 1.0 - gone;
-        let layer = (p.reaction_film / self.cell).min(left);
+        let left = 1.0 - self.burnt.get(j).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+        let layer = self.film_layer(j);
         if layer <= 0.0 {
             return;
         }
@@ -1376,17 +1390,11 @@ impl Kerf {
             // The overshoot stays in the rest of the cell.
             e_film = e_film.min(plate.tables().enthalpy(p.melt));
         }
-        let cleared = if p.reach_at_face {
-            self.cleared_face_share(plate, jet, ix, iy, face)
-        } else {
-            self.cleared_share(plate, jet, ix, iy)
-        };
+        let cleared = self.cleared_at(plate, jet, ix, iy, face);
         if cleared >= 1.0 && !p.blow_out_melt {
             return;
         }
-        if let Some(f) = self.film.get_mut(j) {
-            *f = 0.0;
-        }
+        self.clear_film(j);
         let (molten, e_melt) = if left - layer < MIN_LAYER {
             // The film and the sliver behind it leave together, with the cell's enthalpy.
             self.open(plate, j);
@@ -1443,9 +1451,7 @@ impl Kerf {
             *b = 1.0;
         }
         // What held a film at its face has left.
-        if let Some(f) = self.film.get_mut(i) {
-            *f = 0.0;
-        }
+        self.clear_film(i);
     }
 
     /// Melt runoff (module docs): wall steel beside the kerf at the melting point, outside the
@@ -1503,11 +1509,7 @@ impl Kerf {
                     else {
                         continue;
                     };
-                    let cleared = if p.reach_at_face {
-                        self.cleared_face_share(plate, jet, ix, iy, face)
-                    } else {
-                        self.cleared_share(plate, jet, ix, iy)
-                    };
+                    let cleared = self.cleared_at(plate, jet, ix, iy, face);
                     if cleared >= 1.0 && !p.blow_out_melt {
                         // In the stream molten steel keeps burning.
                         continue;
@@ -1726,9 +1728,7 @@ impl Kerf {
             *b += layer;
         }
         // The face that held a film has left with the layer.
-        if let Some(f) = self.film.get_mut(i) {
-            *f = 0.0;
-        }
+        self.clear_film(i);
         Some((layer, e))
     }
 
