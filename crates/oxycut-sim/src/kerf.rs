@@ -1670,7 +1670,7 @@ impl Kerf {
     /// less what already left (`burnt`, which counts steel burnt or run off), in steps of at
     /// least `MIN_LAYER`. The layer takes its mean enthalpy with it and the cell keeps the
     /// rest: its mass stays in the thermal model, as a part-burnt cell's does, at the
-    /// temperature the rest of its steel has. The sliver left after a layer goes with it.
+    /// temperature the rest of its steel has.
     fn molten_layer(
         &mut self,
         plate: &mut Plate,
@@ -1717,10 +1717,13 @@ impl Kerf {
         let left = 1.0 - gone;
         let e_cell = plate.enthalpy_at(i);
         if left - layer < MIN_LAYER {
-            // The layer and the sliver behind it leave together, with their mixed enthalpy.
+            // A guard: the linear face profile puts the melting point less than half a cell
+            // in (`t1 < melt`), so `left − layer = 1 − depth > ½`. Were it reached, the layer
+            // and the sliver behind it would leave together with the cell's enthalpy — the
+            // sliver at the rest's `e_rest`, not the cell's mean.
             self.open(plate, i);
             self.runoff_cells += 1;
-            return Some((left, (layer * e + (left - layer) * e_cell) / left));
+            return Some((left, e_cell));
         }
         let e_rest = (left * e_cell - layer * e) / (left - layer);
         plate.add_energy(i, e_rest - e_cell);
