@@ -194,6 +194,23 @@ fn main() {
                                             )
                                         })
                                         .collect();
+                                    // The margin over each mm of the path's first 16 mm: where a
+                                    // re-sealing cut's start, open, ends.
+                                    let per_mm_stations = ((1e-3 / p.rig.plate.cell).round() as usize).max(1);
+                                    let start: Vec<String> = b
+                                        .chunks(per_mm_stations)
+                                        .take(16)
+                                        .map(|c| format!("{:.2}", c.iter().map(|b| b.margin()).sum::<f64>() / c.len() as f64))
+                                        .collect();
+                                    // The front's runoff per mm of the depth it left from.
+                                    let fr = &r.front_runoff;
+                                    let by_depth: Vec<String> = fr
+                                        .ran_off
+                                        .iter()
+                                        .zip(&fr.froze)
+                                        .zip(&fr.whole_cells)
+                                        .map(|((v, f), w)| format!("{:.0}/{:.0}/{:.0}", v * 1e9, f * 1e9, w * 1e9))
+                                        .collect();
                                     // How deep the kerf is open, per tenth of the path, mm.
                                     let st = &r.outcome.stations;
                                     let depths: Vec<String> = st
@@ -201,10 +218,12 @@ fn main() {
                                         .map(|c| format!("{:.1}", c.iter().map(|s| s.depth).sum::<f64>() / c.len() as f64 * 1e3))
                                         .collect();
                                     format!(
-                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path (held / skin, mm² per mm, the gap it spans, mm): {}\n    frozen by layer [mm³]: {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g\n    burnt through holding {:.2} MJ/kg; washed out above the slag's enthalpy {:.1} kJ",
+                                        "\n    {stations}\n    open depth by tenth of the path [mm]: {}\n    bridge margin by tenth of the path (held / skin, mm² per mm, the gap it spans, mm): {}\n    bridge margin by mm of the path's first 16 mm: {}\n    frozen by layer [mm³]: {}\n    the front's runoff by mm of the depth it left from (ran off / froze / of it whole cells, mm³): {}\n    runoff from the front {:.0}, walls {:.0}, floors {:.0}, start {:.0} mm³; burnt outside the stream's reach {:.2} g\n    burnt through holding {:.2} MJ/kg; washed out above the slag's enthalpy {:.1} kJ",
                                         depths.join(" "),
                                         margins.join(" "),
+                                        start.join(" "),
                                         frozen.join(" "),
+                                        by_depth.join(" "),
                                         f.front * 1e9,
                                         f.walls * 1e9,
                                         f.floor * 1e9,

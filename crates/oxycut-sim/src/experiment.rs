@@ -223,6 +223,8 @@ pub struct RunResult {
     pub runoff_volume: f64,
     /// The same by the face it left through.
     pub runoff_faces: crate::kerf::RunoffFaces,
+    /// The front's runoff by the depth it left from ([`crate::kerf::Kerf::front_runoff_by_depth`]).
+    pub front_runoff: crate::kerf::FrontRunoff,
     /// Of it, melt that froze in the kerf and was not yet used by a seal, m³.
     pub frozen_volume: f64,
     /// The same by layer, from the top, m³ (where the runoff froze).
@@ -616,6 +618,7 @@ fn finish(
         path_columns,
         runoff_volume: rig.kerf().runoff_volume(),
         runoff_faces: rig.kerf().runoff_faces(),
+        front_runoff: rig.kerf().front_runoff_by_depth().clone(),
         frozen_volume: rig.kerf().frozen_volume(),
         frozen_by_layer: rig.kerf().frozen_by_layer(),
         burnt_mass: rig.kerf().burnt_mass(),

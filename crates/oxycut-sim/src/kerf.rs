@@ -473,6 +473,9 @@ pub const DEPTH_BIN: f64 = 0.05e-3;
 /// slowly melting face does not run down as its own parcel.
 const MIN_LAYER: f64 = 0.1;
 
+/// The depth resolution, m, of [`Kerf::front_runoff_by_depth`].
+pub const FRONT_DEPTH_BIN: f64 = 1e-3;
+
 /// Oxygen's share of air, the gas the jet mixes with outside its core.
 const AIR_OXYGEN: f64 = 0.21;
 /// Cutting speed lost per unit of oxygen purity lost: 15 % per point (AWS Welding Handbook).
@@ -562,6 +565,10 @@ pub struct Kerf {
     sharers: Vec<(usize, f64)>,
     /// Scratch: the heat a curtain of runoff gives the walls (`descent_as_curtain`).
     curtain_heat: Vec<(usize, f64)>,
+    /// The front's runoff by the depth it left from ([`Kerf::front_runoff_by_depth`]).
+    front_by_depth: FrontRunoff,
+    /// Frozen melt deposited so far, m³ (before any seal used it).
+    deposited: f64,
     /// With `reaction_film`, the reaction heat each cell holds in the film at its face, J per
     /// kg of the cell (part of its enthalpy), as of `film_time`; empty without a film.
     film: Vec<f64>,
@@ -636,6 +643,57 @@ pub struct RunoffFaces {
     pub walls: f64,
     /// From a cell with the kerf above it: the floor of a notch not yet through.
     pub floor: f64,
+}
+
+/// Melt that ran off the cut's front ([`RunoffFaces::front`]) by the depth it left from, in
+/// bins [`FRONT_DEPTH_BIN`] deep from the top; each parcel is spread over the bins its layer
+/// spans, so the bins mean the same on every grid. Volumes in m³.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FrontRunoff {
+    /// All of it.
+    pub ran_off: Vec<f64>,
+    /// Of it, what left as whole cells (the cell's mean molten) rather than molten layers.
+    pub whole_cells: Vec<f64>,
+    /// Of it, what froze in the kerf (its share of the parcels' frozen melt).
+    pub froze: Vec<f64>,
+}
+
+impl FrontRunoff {
+    fn new(depth: f64) -> Self {
+        let bins = ((depth / FRONT_DEPTH_BIN - 1e-9).ceil().max(1.0)) as usize;
+        Self {
+            ran_off: vec![0.0; bins],
+            whole_cells: vec![0.0; bins],
+            froze: vec![0.0; bins],
+        }
+    }
+
+    /// A parcel of `volume` from the depths `(top, bottom)`, m, of which `froze` froze.
+    fn add(&mut self, (top, bottom): (f64, f64), volume: f64, froze: f64, whole: bool) {
+        let span = bottom - top;
+        if span <= 0.0 {
+            return;
+        }
+        let first = (top / FRONT_DEPTH_BIN) as usize;
+        let last = ((bottom / FRONT_DEPTH_BIN).ceil() as usize).min(self.ran_off.len());
+        for k in first..last {
+            let (lo, hi) = (k as f64 * FRONT_DEPTH_BIN, (k + 1) as f64 * FRONT_DEPTH_BIN);
+            let share = (hi.min(bottom) - lo.max(top)).max(0.0) / span;
+            let bins = [
+                (self.ran_off.get_mut(k), volume),
+                (self.froze.get_mut(k), froze),
+                (
+                    self.whole_cells.get_mut(k),
+                    if whole { volume } else { 0.0 },
+                ),
+            ];
+            for (bin, v) in bins {
+                if let Some(bin) = bin {
+                    *bin += share * v;
+                }
+            }
+        }
+    }
 }
 
 impl RunoffFaces {
@@ -782,6 +840,8 @@ impl Kerf {
             through_columns: Vec::new(),
             sharers: Vec::new(),
             curtain_heat: Vec::new(),
+            front_by_depth: FrontRunoff::new(nz as f64 * plate.dz()),
+            deposited: 0.0,
             film: vec![0.0; film_cells],
             film_time: vec![0.0; film_cells],
             time: 0.0,
@@ -808,6 +868,12 @@ impl Kerf {
     /// [`runoff_volume`](Self::runoff_volume) by the face it left through.
     pub fn runoff_faces(&self) -> RunoffFaces {
         self.runoff_faces
+    }
+
+    /// The front's part of [`runoff_faces`](Self::runoff_faces) by the depth it left from,
+    /// and how much of it froze: a probe of where the grids part (SIM_STATUS.md, session 18).
+    pub fn front_runoff_by_depth(&self) -> &FrontRunoff {
+        &self.front_by_depth
     }
 
     /// Reaction heat released into the steel so far, J.
@@ -1439,7 +1505,14 @@ impl Kerf {
             2 | 3 => by_face.walls += volume,
             _ => by_face.floor += volume,
         }
+        let deposited = self.deposited;
         self.run_down(plate, (ix, iy, iz), e_melt, fraction, 1.0);
+        if face == 1 {
+            let whole = plate.index(ix, iy, iz).is_some_and(|i| plate.is_open(i));
+            let froze = self.deposited - deposited;
+            let layer = (iz as f64 * dz, (iz + 1) as f64 * dz);
+            self.front_by_depth.add(layer, volume, froze, whole);
+        }
     }
 
     fn open(&mut self, plate: &mut Plate, i: usize) {
@@ -1812,6 +1885,7 @@ impl Kerf {
                 continue;
             };
             *volume += share * fraction * h * h * dz;
+            self.deposited += share * fraction * h * h * dz;
             if self.depth_bins > 0 {
                 let k = ((depth / self.depth_bin) as usize).min(self.depth_bins - 1);
                 if let Some(v) = self.frozen_at_depth.get_mut(jx * self.depth_bins + k) {
@@ -3594,6 +3668,50 @@ mod tests {
         assert!((faces.walls - cell).abs() < 1e-12 * cell, "{faces:?}");
         assert_eq!((faces.start, faces.floor), (0.0, 0.0));
         assert!((faces.total() - kerf.runoff_volume()).abs() < 1e-12 * cell);
+        Ok(())
+    }
+
+    /// The front's runoff is spread over the 1 mm bins of the depths it left from: a whole
+    /// top cell of a 4-layer ½ in plate (3.175 mm) puts a 3.175th of it into each of the first
+    /// three bins and the rest into the fourth; what froze follows it.
+    #[test]
+    fn the_fronts_runoff_is_binned_by_the_depth_it_left_from() -> Result<(), SimError> {
+        let (mut plate, end) = kerf_ending_mid_plate()?;
+        let c = plate.center_row();
+        if let Some(i) = plate.index(end, c, 0) {
+            plate.set_open(i, false, Some(1510.0));
+        }
+        let params = KerfParams {
+            seal_at_inspection: true,
+            ..KerfParams::default()
+        };
+        let kerf = melt_runs_off(params, &mut plate)?;
+        let (h, dz) = (plate.params().cell, plate.dz());
+        let cell = h * h * dz;
+        let fr = kerf.front_runoff_by_depth();
+        assert_eq!(fr.ran_off.len(), 13, "12.7 mm in 1 mm bins");
+        let share = [1.0, 1.0, 1.0, 0.175].map(|mm| mm / 3.175);
+        for (k, &v) in fr.ran_off.iter().enumerate() {
+            let expected = share.get(k).copied().unwrap_or(0.0) * cell;
+            assert!(
+                (v - expected).abs() < 1e-9 * cell,
+                "bin {k}: {v} against {expected}"
+            );
+            assert_eq!(fr.whole_cells.get(k), Some(&v), "a whole cell");
+        }
+        let froze: f64 = fr.froze.iter().sum();
+        assert!(froze > 0.0, "the walls at 800 °C freeze some of it");
+        assert!((froze - kerf.frozen_volume()).abs() < 1e-9 * cell);
+        for ((f, v), k) in fr.froze.iter().zip(&fr.ran_off).zip(0..) {
+            assert!((f - v * froze / cell).abs() < 1e-9 * cell, "bin {k}");
+        }
+        // A molten layer from 0.6 to 1.8 mm: a third in the first bin, two in the second.
+        let mut fr = FrontRunoff::new(0.0127);
+        fr.add((0.6e-3, 1.8e-3), 1.2, 0.6, false);
+        let near = |a: &[f64], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        assert!(near(&fr.ran_off, [0.4, 0.8, 0.0]), "{:?}", fr.ran_off);
+        assert!(near(&fr.froze, [0.2, 0.4, 0.0]), "{:?}", fr.froze);
+        assert!(fr.whole_cells.iter().all(|&w| w == 0.0));
         Ok(())
     }
 
