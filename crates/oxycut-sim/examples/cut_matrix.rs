@@ -101,6 +101,7 @@ fn main() {
             "descent_from_mid_layer" => k2.descent_from_mid_layer = x > 0.0,
             "descent_as_curtain" => k2.descent_as_curtain = x > 0.0,
             "melt_at_melting_point" => k2.melt_at_melting_point = x > 0.0,
+            "top_face_melts" => k2.top_face_melts = x > 0.0,
             "exact_bridge_depth" => k2.exact_bridge_depth = x > 0.0,
             "sub_cell_gap" => k2.sub_cell_gap = x > 0.0,
             "edge_from_burn_depth" => k2.edge_from_burn_depth = x > 0.0,
@@ -196,11 +197,17 @@ fn main() {
                                         .collect();
                                     // The margin over each mm of the path's first 16 mm: where a
                                     // re-sealing cut's start, open, ends.
-                                    let per_mm_stations = ((1e-3 / p.rig.plate.cell).round() as usize).max(1);
-                                    let start: Vec<String> = b
-                                        .chunks(per_mm_stations)
-                                        .take(16)
-                                        .map(|c| format!("{:.2}", c.iter().map(|b| b.margin()).sum::<f64>() / c.len() as f64))
+                                    let cell = p.rig.plate.cell;
+                                    let start: Vec<String> = (0..16)
+                                        .map(|mm| {
+                                            let c: Vec<f64> = b
+                                                .iter()
+                                                .enumerate()
+                                                .filter(|&(k, _)| ((k as f64 + 0.5) * cell * 1e3).floor() as usize == mm)
+                                                .map(|(_, b)| b.margin())
+                                                .collect();
+                                            format!("{:.2}", c.iter().sum::<f64>() / c.len().max(1) as f64)
+                                        })
                                         .collect();
                                     // The front's runoff per mm of the depth it left from.
                                     let fr = &r.front_runoff;

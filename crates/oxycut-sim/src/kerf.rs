@@ -272,6 +272,16 @@ pub struct KerfParams {
     /// With this the overshoot stays in the wall: a cell's in the cell behind it (or with the
     /// melt if there is none), a molten layer's in the rest of its cell.
     pub melt_at_melting_point: bool,
+    /// Whether a cell at the kerf's edge also sheds the molten layer at its top face, the face
+    /// the preheat flame heats (default false: only at its face toward the kerf; needs
+    /// `physical_runoff` and the plate's `SurfaceModel::HalfCell`, whose face temperature
+    /// `T_s` it reads). The flame's flux makes the top cell's temperature linear from `T_s` at
+    /// its top to its mean at its middle, so the layer `½·(T_s − T_melt)/(T_s − T1)` of the
+    /// cell deep has melted; the deeper of the two faces' layers leaves. Without it the top
+    /// face melts only when the cell's mean does, and a thinner top cell's mean lies nearer
+    /// the face: the front's top 1 mm ran off 83 / 105 / 149 mm³ on 0.375 / 0.25 / 0.1875 mm
+    /// cells, most of it as whole cells (SIM_STATUS.md, session 18).
+    pub top_face_melts: bool,
     /// Whether the stream's reach over a melting wall cell is read at the face the melt would
     /// leave through (default false: at the cell's centre, the calibrated model). The kerf's
     /// front advances a column at a time; the face it exposes lies half a cell closer to the
@@ -368,6 +378,7 @@ impl Default for KerfParams {
             quadratic_face: false,
             front_at_slag_temperature: false,
             melt_at_melting_point: false,
+            top_face_melts: false,
             reach_at_face: false,
             edge_from_burn_depth: false,
             deposit_at_freezing_depth: false,
@@ -1774,10 +1785,18 @@ impl Kerf {
         }
         let t2 = opposite.map_or(t1, |j| plate.temperature_at(j));
         let face = t1 + 0.5 * (t1 - t2);
-        if face <= p.melt || t1 <= t2 {
-            return None;
-        }
-        let depth = ((face - p.melt) / (t1 - t2)).min(1.0);
+        // Each face's molten depth (a fraction of the cell) and temperature.
+        let side =
+            (face > p.melt && t1 > t2).then(|| (((face - p.melt) / (t1 - t2)).min(1.0), face));
+        let top = p
+            .top_face_melts
+            .then(|| plate.face_temperature(i))
+            .filter(|&ts| ts > p.melt && ts > t1)
+            .map(|ts| ((0.5 * (ts - p.melt) / (ts - t1)).min(1.0), ts));
+        let (depth, face) = [side, top]
+            .into_iter()
+            .flatten()
+            .max_by(|a, b| a.0.total_cmp(&b.0))?;
         let layer = depth - gone;
         if layer < MIN_LAYER {
             return None;
@@ -1790,7 +1809,7 @@ impl Kerf {
         let left = 1.0 - gone;
         let e_cell = plate.enthalpy_at(i);
         if left - layer < MIN_LAYER {
-            // A guard: the linear face profile puts the melting point less than half a cell
+            // A guard: the linear face profiles put the melting point less than half a cell
             // in (`t1 < melt`), so `left − layer = 1 − depth > ½`. Were it reached, the layer
             // and the sliver behind it would leave together with the cell's enthalpy — the
             // sliver at the rest's `e_rest`, not the cell's mean.
@@ -3628,6 +3647,82 @@ mod tests {
         assert!((e_layer - e(&plate, 1500.0)).abs() < 1e-6 * e_layer);
         let kept = 0.75 * plate.enthalpy_at(cell) + 0.25 * e_layer;
         assert!((kept - e_wall).abs() < 1e-9 * e_wall);
+        Ok(())
+    }
+
+    /// With `top_face_melts` a wall cell at the kerf's edge whose flame-heated top face is
+    /// past the melting point sheds that face's layer, `½·(T_s − T_melt)/(T_s − T1)` of the
+    /// cell, with the layer's mean enthalpy, the rest keeping the rest; without it, or under a
+    /// cell that covers it, it sheds nothing (its side face is no hotter than its mean).
+    #[test]
+    fn a_flame_heated_top_face_sheds_its_molten_layer() -> Result<(), SimError> {
+        let mut plate = Plate::new(PlateParams {
+            length: 0.01,
+            width: 0.006,
+            layers: 4,
+            thickness: 0.0127,
+            surface: crate::thermal::SurfaceModel::HalfCell,
+            ..PlateParams::default()
+        })?;
+        let (nx, ny, nz) = plate.dims();
+        let c = plate.center_row();
+        for iz in 0..nz {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    if let Some(i) = plate.index(ix, iy, iz) {
+                        let t = if iy.abs_diff(c) >= 2 { 1450.0 } else { 800.0 };
+                        plate.set_open(i, iy.abs_diff(c) <= 1, Some(t));
+                    }
+                }
+            }
+        }
+        // A strong flame over the wall sets the top cells' flux (a 1 µs step moves nothing).
+        let (x, y) = plate.cell_center(nx / 2, c + 2);
+        let flame = crate::thermal::Flame {
+            x,
+            y,
+            power: 20_000.0,
+            sigma: 0.003,
+        };
+        plate.step(1e-6, Some(&flame))?;
+        let wall = plate.index(nx / 2, c + 2, 0).unwrap_or(0);
+        let behind = plate.index(nx / 2, c + 3, 0);
+        let (t1, ts) = (plate.temperature_at(wall), plate.face_temperature(wall));
+        assert!(
+            t1 < 1500.0 && ts > 1600.0,
+            "the top face is molten: {t1} / {ts} °C"
+        );
+        let params = KerfParams {
+            physical_runoff: true,
+            ..KerfParams::default()
+        };
+        let mut side_only = Kerf::new(params, &plate)?;
+        let mut p2 = plate.clone();
+        assert_eq!(side_only.molten_layer(&mut p2, wall, behind), None);
+        let mut kerf = Kerf::new(
+            KerfParams {
+                top_face_melts: true,
+                ..params
+            },
+            &plate,
+        )?;
+        let e_wall = plate.enthalpy_at(wall);
+        let (layer, e_layer) = kerf
+            .molten_layer(&mut plate, wall, behind)
+            .unwrap_or_default();
+        let expected = 0.5 * (ts - 1500.0) / (ts - t1);
+        assert!(
+            (layer - expected).abs() < 1e-12,
+            "{layer} against {expected}"
+        );
+        let e_mean = plate.tables().enthalpy(0.5 * (ts + 1500.0));
+        assert!((e_layer - e_mean).abs() < 1e-9 * e_mean);
+        let kept = (1.0 - layer) * plate.enthalpy_at(wall) + layer * e_layer;
+        assert!((kept - e_wall).abs() < 1e-9 * e_wall, "energy kept");
+        // The cell below is covered: its face is its mean.
+        let below = plate.index(nx / 2, c + 2, 1).unwrap_or(0);
+        let beyond = plate.index(nx / 2, c + 3, 1);
+        assert_eq!(kerf.molten_layer(&mut plate, below, beyond), None);
         Ok(())
     }
 
