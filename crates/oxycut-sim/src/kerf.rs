@@ -437,6 +437,14 @@ impl KerfParams {
                 reason: "needs physical_runoff",
             });
         }
+        if self.top_face_melts && !self.physical_runoff {
+            // The top face's layer is a molten layer, which only physical runoff sheds.
+            return Err(SimError::InvalidParameter {
+                field: "top_face_melts",
+                value: 1.0,
+                reason: "needs physical_runoff",
+            });
+        }
         let needs_slag = [
             ("slag_runoff", self.slag_runoff),
             ("front_at_slag_temperature", self.front_at_slag_temperature),
@@ -815,6 +823,16 @@ impl Kerf {
     /// [`SimError::InvalidParameter`] for parameters out of range.
     pub fn new(params: KerfParams, plate: &Plate) -> Result<Self, SimError> {
         params.validate()?;
+        if params.top_face_melts
+            && plate.params().surface == crate::thermal::SurfaceModel::CellCentre
+        {
+            // Without a face temperature the top face is the cell's mean: nothing to read.
+            return Err(SimError::InvalidParameter {
+                field: "top_face_melts",
+                value: 1.0,
+                reason: "needs the plate's half-cell surface (SurfaceModel::HalfCell)",
+            });
+        }
         let (nx, ny, nz) = plate.dims();
         let n = nx * ny * nz;
         let film_cells = if params.reaction_film > 0.0 { n } else { 0 };
@@ -3723,6 +3741,21 @@ mod tests {
         let below = plate.index(nx / 2, c + 2, 1).unwrap_or(0);
         let beyond = plate.index(nx / 2, c + 3, 1);
         assert_eq!(kerf.molten_layer(&mut plate, below, beyond), None);
+        // It reads the half-cell face and sheds a molten layer: without either, a typed error.
+        let tfm = KerfParams {
+            top_face_melts: true,
+            ..KerfParams::default()
+        };
+        assert!(Kerf::new(tfm, &plate).is_err(), "needs physical_runoff");
+        let centre = kerf_plate(4, 0.0127, |_, _| 800.0)?;
+        let err = Kerf::new(
+            KerfParams {
+                physical_runoff: true,
+                ..tfm
+            },
+            &centre,
+        );
+        assert!(err.is_err(), "needs the half-cell surface");
         Ok(())
     }
 
