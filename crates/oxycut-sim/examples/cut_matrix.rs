@@ -45,6 +45,8 @@ fn main() {
         let k2 = &mut p.rig.kerf;
         match k {
             "d" => plates = list(v),
+            // First on the line: the grid-consistent configuration on `x` mm cells.
+            "grid_consistent" => p = ExperimentParams::grid_consistent(x * 1e-3),
             "profile" => profile = x > 0.0,
             "v" => {
                 speeds = v

@@ -123,6 +123,43 @@ impl ExperimentParams {
             ..Self::default()
         }
     }
+
+    /// The grid-consistent configuration on cells `cell` m wide (issue 14, item 1;
+    /// SIM_STATUS.md, sessions 10–18): layers `3.175·cell` thick (not d/4), the half-cell
+    /// surface, physical runoff, a 4.5 m³/h oxygen supply, the slag's temperature and runoff,
+    /// the seal read at inspection over an exact 2.38 mm window, the burn depth's edge, the melt
+    /// held where it froze, the reaction heat's 0.75 / 2.3 mm reach, the melt leaving at the
+    /// melting point and the top face melting. Not the default: the calibrated model is.
+    pub fn grid_consistent(cell: f64) -> Self {
+        let mut p = Self::default();
+        let plate = &mut p.rig.plate;
+        plate.cell = cell;
+        plate.layers = 0;
+        plate.layer_thickness = 3.175 * cell;
+        plate.surface = crate::thermal::SurfaceModel::HalfCell;
+        let k = &mut p.rig.kerf;
+        k.physical_runoff = true;
+        k.oxygen_flow = 4.5;
+        k.chill_length = 12e-3;
+        k.creep_back = 4e-3;
+        k.freeze_spread = 3e-3;
+        k.slag_temperature = 1700.0;
+        k.slag_runoff = true;
+        k.seal_at_inspection = true;
+        k.bridge_skin = 1.5e-3;
+        k.bridge_depth = 2.38125e-3;
+        k.slag_ahead_blown_out = true;
+        k.exact_bridge_depth = true;
+        k.front_at_slag_temperature = true;
+        k.reach_at_face = true;
+        k.edge_from_burn_depth = true;
+        k.deposit_at_freezing_depth = true;
+        k.reaction_reach = 0.75e-3;
+        k.reaction_depth = 2.3e-3;
+        k.melt_at_melting_point = true;
+        k.top_face_melts = true;
+        p
+    }
 }
 
 /// One row of `summary.csv`.

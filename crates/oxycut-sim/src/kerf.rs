@@ -1534,10 +1534,11 @@ impl Kerf {
             2 | 3 => by_face.walls += volume,
             _ => by_face.floor += volume,
         }
+        // Read before the descent, whose seal may close the gap the cell left.
+        let whole = plate.index(ix, iy, iz).is_some_and(|i| plate.is_open(i));
         let deposited = self.deposited;
         self.run_down(plate, (ix, iy, iz), e_melt, fraction, 1.0);
         if face == 1 {
-            let whole = plate.index(ix, iy, iz).is_some_and(|i| plate.is_open(i));
             let froze = self.deposited - deposited;
             let layer = (iz as f64 * dz, (iz + 1) as f64 * dz);
             self.front_by_depth.add(layer, volume, froze, whole);

@@ -400,3 +400,69 @@ fn the_burn_converges_with_the_grid() {
     let (sa, sb) = (state(&a), state(&b));
     assert!(sa > 0.3 && (sa - sb).abs() <= 0.05, "state {sa} / {sb}");
 }
+
+/// Item 1's convergence test on the grid-consistent configuration
+/// ([`ExperimentParams::grid_consistent`], SIM_STATUS.md, session 18): the nine runs (slow,
+/// controlled and fast on the three plates, seed 1) on 0.375 mm cells and on half the cell and
+/// the layer, 0.1875 mm: no success ratio moves by more than 0.05, and both grids keep the
+/// pattern (the thin plate and vision control cut through, ≥ 0.98; the thick plates re-seal
+/// slow and are lost fast). Measured: 0.047 at most (the slow ½ in cut, 0.131 / 0.178). Heavy (the finer nine take ≈23 min on 2 cores):
+/// `cargo test --release -p oxycut-sim --test experiment -- --ignored halving`; its fast
+/// variant is `the_burn_converges_with_the_grid`.
+#[test]
+#[ignore = "heavy: nine simulated cuts on 0.1875 mm cells"]
+fn halving_the_cell_moves_no_ratio_of_the_nine_runs_by_more_than_0_05() {
+    let modes = [Mode::Slow, Mode::Controlled, Mode::Fast];
+    let jobs: Vec<(f64, f64, Mode)> = [0.375e-3, 0.1875e-3]
+        .into_iter()
+        .flat_map(|cell| {
+            modes
+                .into_iter()
+                .flat_map(move |mode| THICKNESSES_IN.iter().map(move |&d| (cell, d, mode)))
+        })
+        .collect();
+    // The fine runs are 25× the coarse ones: two workers take the next job as they finish.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let Some(&(cell, d, mode)) = jobs.get(k) else {
+                return done;
+            };
+            let r = run_cut(d, mode, &ExperimentParams::grid_consistent(cell))
+                .unwrap_or_else(|e| panic!("{e}"));
+            done.push((k, r.summary.success_ratio));
+        }
+    };
+    let mut done = std::thread::scope(|s| {
+        let other = s.spawn(work);
+        let mut done = work();
+        done.extend(other.join().unwrap_or_else(|_| panic!("a cut panicked")));
+        done
+    });
+    done.sort_by_key(|&(k, _)| k);
+    let done: Vec<f64> = done.into_iter().map(|(_, r)| r).collect();
+    assert_eq!(done.len(), jobs.len());
+    let (coarse, fine) = done.split_at(jobs.len() / 2);
+    let through = |r: f64| r >= 0.98;
+    for ((job, &a), &b) in jobs.iter().zip(coarse).zip(fine) {
+        let (_, d, mode) = *job;
+        eprintln!("{d} in {mode:?}: {a:.3} on 0.375 mm cells, {b:.3} on 0.1875 mm");
+        assert!((a - b).abs() <= 0.05, "{d} in {mode:?}: {a} against {b}");
+        // The pattern on both grids: the thin plate and vision control cut through, the thick
+        // plates are lost at both extremes (the fast 3/8 in cut sits at 0.98 on both grids and
+        // is held by the 0.05 alone).
+        let want = match (mode, d) {
+            (Mode::Controlled, _) | (_, 0.25) => Some(true),
+            (Mode::Fast, 0.375) => None,
+            _ => Some(false),
+        };
+        if let Some(want) = want {
+            assert!(
+                through(a) == want && through(b) == want,
+                "{d} in {mode:?}: {a} / {b}, pattern {want}"
+            );
+        }
+    }
+}
