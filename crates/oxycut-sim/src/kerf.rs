@@ -2303,13 +2303,22 @@ mod tests {
         thickness: f64,
         t: impl Fn(usize, usize) -> f64,
     ) -> Result<Plate, SimError> {
-        let mut plate = Plate::new(PlateParams {
+        let params = PlateParams {
             length: 0.01,
             width: 0.006,
             layers,
             thickness,
             ..PlateParams::default()
-        })?;
+        };
+        kerf_plate_with(params, t)
+    }
+
+    /// [`kerf_plate`] on a plate of `params`.
+    fn kerf_plate_with(
+        params: PlateParams,
+        t: impl Fn(usize, usize) -> f64,
+    ) -> Result<Plate, SimError> {
+        let mut plate = Plate::new(params)?;
         let (nx, ny, nz) = plate.dims();
         let c = plate.center_row();
         for iz in 0..nz {
@@ -3675,26 +3684,16 @@ mod tests {
     /// cell that covers it, it sheds nothing (its side face is no hotter than its mean).
     #[test]
     fn a_flame_heated_top_face_sheds_its_molten_layer() -> Result<(), SimError> {
-        let mut plate = Plate::new(PlateParams {
+        let params = PlateParams {
             length: 0.01,
             width: 0.006,
             layers: 4,
             thickness: 0.0127,
             surface: crate::thermal::SurfaceModel::HalfCell,
             ..PlateParams::default()
-        })?;
-        let (nx, ny, nz) = plate.dims();
-        let c = plate.center_row();
-        for iz in 0..nz {
-            for iy in 0..ny {
-                for ix in 0..nx {
-                    if let Some(i) = plate.index(ix, iy, iz) {
-                        let t = if iy.abs_diff(c) >= 2 { 1450.0 } else { 800.0 };
-                        plate.set_open(i, iy.abs_diff(c) <= 1, Some(t));
-                    }
-                }
-            }
-        }
+        };
+        let mut plate = kerf_plate_with(params, |_, d| if d >= 2 { 1450.0 } else { 800.0 })?;
+        let (nx, c) = (plate.dims().0, plate.center_row());
         // A strong flame over the wall sets the top cells' flux (a 1 µs step moves nothing).
         let (x, y) = plate.cell_center(nx / 2, c + 2);
         let flame = crate::thermal::Flame {
