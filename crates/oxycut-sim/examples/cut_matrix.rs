@@ -114,6 +114,7 @@ fn main() {
             "reaction_reach" => k2.reaction_reach = x * 1e-3,
             "reaction_depth" => k2.reaction_depth = x * 1e-3,
             "reaction_film" => k2.reaction_film = x * 1e-3,
+            "melt_drop" => k2.melt_drop = x * 1e-9,
             "hold" | "readiness" => {
                 if let Conditioning::Automatic(pre) = &mut p.session.conditioning {
                     if k == "hold" {

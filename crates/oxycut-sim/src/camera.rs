@@ -815,6 +815,11 @@ pub(crate) fn standard_normal(a: u64, b: u64, c: u64) -> f64 {
     normal(hash(a, b, c))
 }
 
+/// A uniform number in [0, 1) for the words `a, b, c`, for other streams of the simulator.
+pub(crate) fn uniform(a: u64, b: u64, c: u64) -> f64 {
+    unit(hash(a, b, c))
+}
+
 /// A uniform number in [0, 1) from a hash.
 fn unit(h: u64) -> f64 {
     (h >> 11) as f64 / (1u64 << 53) as f64

@@ -51,7 +51,9 @@
 //!   stream's path, is blown out too; with `clear_by_share` the split is the share of each
 //!   burning cell's face outside the reach, not its centre. With `seal_at_inspection` the
 //!   seal is read from all the frozen melt after the cut, against the kerf's mean gap over
-//!   `freeze_spread`, instead of closing cells during it.
+//!   `freeze_spread`, instead of closing cells during it; with `melt_drop` that melt is drops,
+//!   and each plug `freeze_spread` long seals where its Poisson count of them (drawn from the
+//!   run's seed) makes the skin.
 //!
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
@@ -339,6 +341,17 @@ pub struct KerfParams {
     /// the heat came through (a simplification: most cells have one face open). Needs
     /// `physical_runoff`. Finite, ≥ 0.
     pub reaction_film: f64,
+    /// Volume of one drop of the melt that re-seals the kerf, m³ (default 0: the frozen melt
+    /// is an even deposit, and a station seals exactly where it makes the skin). Melt runs
+    /// down a kerf wall in drops, not as a film, and a plug of frozen melt is a few of them:
+    /// a steady deposit near the skin it needs then seals a cut in patches, and how much of
+    /// the path is sealed changes smoothly with the deposit instead of all at once where it
+    /// crosses the skin (SIM_STATUS.md, session 19). With this and `seal_at_inspection`,
+    /// each plug `freeze_spread` long holds a Poisson number of drops whose mean is the
+    /// deposit over it, and a window seals where that many drops make its skin. Each plug
+    /// draws its count from the run's seed ([`Kerf::with_drop_seed`]) at its place along the
+    /// plate, the same on every grid. Needs `seal_at_inspection`. Finite, ≥ 0.
+    pub melt_drop: f64,
 }
 
 impl Default for KerfParams {
@@ -385,6 +398,7 @@ impl Default for KerfParams {
             reaction_reach: 0.0,
             reaction_depth: 0.0,
             reaction_film: 0.0,
+            melt_drop: 0.0,
         }
     }
 }
@@ -428,6 +442,7 @@ impl KerfParams {
         non_negative("reaction_reach", self.reaction_reach)?;
         non_negative("reaction_depth", self.reaction_depth)?;
         non_negative("reaction_film", self.reaction_film)?;
+        non_negative("melt_drop", self.melt_drop)?;
         // The switches that act at the slag's temperature need one.
         if self.reaction_film > 0.0 && !self.physical_runoff {
             // Films shed part-cells at every depth, as molten layers do only with it.
@@ -435,6 +450,14 @@ impl KerfParams {
                 field: "reaction_film",
                 value: self.reaction_film,
                 reason: "needs physical_runoff",
+            });
+        }
+        if self.melt_drop > 0.0 && !self.seal_at_inspection {
+            // The drops are counted where the seal is read from the melt after the cut.
+            return Err(SimError::InvalidParameter {
+                field: "melt_drop",
+                value: self.melt_drop,
+                reason: "needs seal_at_inspection",
             });
         }
         if self.top_face_melts && !self.physical_runoff {
@@ -576,6 +599,8 @@ pub struct Kerf {
     /// and once it is through what the oxygen would have burnt of it since
     /// (`edge_from_burn_depth`).
     burn_depth: Vec<f64>,
+    /// The seed the plugs of `melt_drop` draw their drops from.
+    drop_seed: u64,
     /// Scratch: the cells burning this step (with an oxygen supply).
     front: Vec<Burning>,
     /// Scratch: the columns cut through under the oxygen this step, and the depth it would burn.
@@ -817,6 +842,14 @@ impl CutOutcome {
 }
 
 impl Kerf {
+    /// The same kerf whose plugs of melt draw their drops (`melt_drop`) from `seed`: the
+    /// rig's seed, so that each run of a rig re-seals in its own patches.
+    #[must_use]
+    pub fn with_drop_seed(mut self, seed: u64) -> Self {
+        self.drop_seed = seed;
+        self
+    }
+
     /// An uncut plate's kerf state.
     ///
     /// # Errors
@@ -865,6 +898,7 @@ impl Kerf {
             through_mass: 0.0,
             cell: plate.params().cell,
             burn_depth: vec![0.0; nx * ny],
+            drop_seed: 0,
             front: Vec::new(),
             through_columns: Vec::new(),
             sharers: Vec::new(),
@@ -2082,10 +2116,24 @@ impl Kerf {
     /// the kerf's mean over the same `freeze_spread` the melt spread over (triangular
     /// weights): a plug as long as the frozen melt, not the width of one station's cells,
     /// which alternates by a cell where the kerf's width is not a whole number of them.
+    ///
+    /// With `melt_drop` the melt is drops: the plug holds a Poisson number of them, drawn once
+    /// per `freeze_spread` of the plate's length from the seed ([`drops_bridge`]).
     fn sealed_at_inspection(&self, plate: &Plate, ix: usize) -> bool {
-        self.inspection_bridges(plate, ix)
+        let bridges = self.inspection_bridges(plate, ix);
+        let (drop, plug) = (self.params.melt_drop, self.params.freeze_spread);
+        if drop <= 0.0 {
+            return bridges.into_iter().any(|(held, skin)| held >= skin);
+        }
+        // One draw per plug, at its place on the plate: the same plugs on every grid.
+        let (x, _) = plate.cell_center(ix, plate.center_row());
+        let place = (x / plug).floor() as i64 as u64;
+        let u = crate::camera::uniform(self.drop_seed ^ DROP_STREAM, place, 0);
+        // `held` and `skin` are a station's, one cell long: over the plug, in drops.
+        let drops = plug / (plate.params().cell * drop);
+        bridges
             .into_iter()
-            .any(|(held, skin)| held >= skin)
+            .any(|(held, skin)| drops_bridge(u, held * drops, skin * drops))
     }
 
     /// The frozen melt held at station `ix` and the skin that bridges its final kerf, m³, for
@@ -2280,6 +2328,42 @@ impl Kerf {
             .collect();
         CutOutcome { stations }
     }
+}
+
+/// The stream of the plugs' drop counts (the camera's and the burn rate's are others).
+const DROP_STREAM: u64 = 0xD40B_5EA1_0F0E_1717;
+
+/// Most drops a skin is counted in; a skin of more is read as an even deposit (the limit of
+/// many small drops), so that the count stays a short loop.
+const MAX_DROPS: f64 = 10_000.0;
+
+/// Whether a plug whose deposit is `mean` drops on average makes a skin of `needed` drops,
+/// for the uniform draw `u` ∈ [0, 1): the Poisson count at quantile `u` is at least `needed`,
+/// i.e. the probability of fewer than `⌈needed⌉` drops is below `u` (`melt_drop`).
+fn drops_bridge(u: f64, mean: f64, needed: f64) -> bool {
+    if needed.is_nan() || mean.is_nan() {
+        return false;
+    }
+    if needed <= 0.0 {
+        return true;
+    }
+    if mean <= 0.0 {
+        return false;
+    }
+    if needed > MAX_DROPS {
+        return mean >= needed;
+    }
+    let k = needed.ceil() as u32;
+    // The Poisson terms in logs, so that a large mean does not underflow `e^−mean`.
+    let (mut log_term, mut below) = (-mean, 0.0);
+    for n in 0..k {
+        below += log_term.exp();
+        if below >= u {
+            return false;
+        }
+        log_term += mean.ln() - f64::from(n + 1).ln();
+    }
+    true
 }
 
 #[cfg(test)]
@@ -2885,6 +2969,88 @@ mod tests {
         }
         assert!((lo..=hi).all(|ix| !kerf.sealed_at_inspection(&plate, ix)));
         assert!(margins(&kerf).iter().all(|m| (m - 2.4 / 3.5).abs() < 1e-9));
+        Ok(())
+    }
+
+    /// With `melt_drop` a plug of frozen melt is a Poisson number of drops. By hand: a skin
+    /// of 2 drops (or 1.5: it takes two) from a mean of 2 fails with probability `3·e⁻²`;
+    /// along a kerf of even deposit at the skin it needs, plugs seal as often as the Poisson
+    /// law says (10 drops from a mean of 10: 0.542), each plug whole, more of them the more
+    /// melt; without drops the same deposit seals every station or none.
+    #[test]
+    fn melt_in_drops_seals_a_kerf_in_patches_a_plug_long() -> Result<(), SimError> {
+        let fewer_than_two = 3.0 * (-2.0f64).exp();
+        assert!(drops_bridge(fewer_than_two + 1e-9, 2.0, 2.0));
+        assert!(!drops_bridge(fewer_than_two - 1e-9, 2.0, 2.0));
+        assert!(!drops_bridge(fewer_than_two - 1e-9, 2.0, 1.5));
+        assert!(drops_bridge(0.0, 0.0, 0.0) && !drops_bridge(0.99, 0.0, 1.0));
+        // Beyond `MAX_DROPS` the deposit is even; no count for a NaN.
+        assert!(drops_bridge(0.0, 2e4, 1.5e4) && !drops_bridge(0.999, 1.4e4, 1.5e4));
+        assert!(!drops_bridge(0.5, f64::NAN, 1.0) && !drops_bridge(0.5, 1.0, f64::NAN));
+
+        let plate = kerf_plate(4, 0.0127, |_, _| 600.0)?;
+        let (nx, h, row) = (plate.dims().0, plate.params().cell, plate.center_row());
+        let params = KerfParams {
+            seal_at_inspection: true,
+            ..KerfParams::default()
+        };
+        // The 3-cell gap's skin, one station long; a drop a tenth of it over a plug.
+        let skin = 3.0 * h * h * params.bridge_skin;
+        let drop = skin / h * params.freeze_spread / 10.0;
+        let stations = 2..nx - 2;
+        let sealed = |margin: f64, drop: f64, seed: u64| -> Result<Vec<bool>, SimError> {
+            let params = KerfParams {
+                melt_drop: drop,
+                ..params
+            };
+            let mut kerf = Kerf::new(params, &plate)?.with_drop_seed(seed);
+            for v in kerf.frozen.iter_mut().skip(2 * nx).take(nx) {
+                *v = margin * skin;
+            }
+            Ok(stations
+                .clone()
+                .map(|ix| kerf.sealed_at_inspection(&plate, ix))
+                .collect())
+        };
+        assert!(sealed(1.0001, 0.0, 1)?.iter().all(|&s| s));
+        assert!(sealed(0.9999, 0.0, 1)?.iter().all(|&s| !s));
+        let plug = |ix: usize| (plate.cell_center(ix, row).0 / params.freeze_spread).floor();
+        let share = |margin: f64| -> Result<f64, SimError> {
+            let (mut yes, mut all) = (0usize, 0usize);
+            for seed in 1..=40 {
+                let s = sealed(margin, drop, seed)?;
+                // A plug seals whole.
+                for (a, b) in stations.clone().zip(stations.clone().skip(1)) {
+                    if plug(a) == plug(b) {
+                        assert_eq!(s.get(a - 2), s.get(b - 2), "seed {seed}, {a}, {b}");
+                    }
+                }
+                yes += s.iter().filter(|&&s| s).count();
+                all += s.len();
+            }
+            Ok(yes as f64 / all as f64)
+        };
+        let shares = [0.5, 0.8, 1.0, 1.25, 2.0]
+            .iter()
+            .map(|&m| share(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        assert!(shares.windows(2).all(|w| w[0] <= w[1]), "{shares:?}");
+        let (low, even, high) = (shares[0], shares[2], shares[4]);
+        assert!((0.42..=0.67).contains(&even), "{shares:?}");
+        assert!(low < 0.1 && high > 0.95, "{shares:?}");
+        // Another seed, other patches.
+        assert_ne!(sealed(1.0, drop, 1)?, sealed(1.0, drop, 2)?);
+        let unread = KerfParams {
+            melt_drop: drop,
+            ..KerfParams::default()
+        };
+        assert!(matches!(
+            unread.validate(),
+            Err(SimError::InvalidParameter {
+                field: "melt_drop",
+                ..
+            })
+        ));
         Ok(())
     }
 

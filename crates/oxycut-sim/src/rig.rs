@@ -272,7 +272,7 @@ impl SimRig {
             burn_speed: params.kerf.burn_speed * burn_factor(params.seed, params.burn_spread),
             ..params.kerf
         };
-        let kerf = Kerf::new(kerf_params, &plate)?;
+        let kerf = Kerf::new(kerf_params, &plate)?.with_drop_seed(params.seed);
         let renderer = Renderer::new(params.camera, params.seed)?;
         Ok(Self {
             params,
