@@ -2253,7 +2253,8 @@ impl Kerf {
     /// How near each station between `x_start` and `x_end` (m) along the centre row is to
     /// being sealed at inspection: of its windows of layers, the one whose frozen melt comes
     /// nearest the skin that bridges its final kerf (a margin ≥ 1 seals, with
-    /// `seal_at_inspection`; none held where no gap is open). A probe of where a re-seal's
+    /// `seal_at_inspection`, and with `melt_drop` a margin is the plug's mean number of drops
+    /// over those it needs; none held where no gap is open). A probe of where a re-seal's
     /// threshold is crossed along the path (SIM_STATUS.md, session 13); it is computed
     /// whether or not `seal_at_inspection` is set.
     pub fn bridges(&self, plate: &Plate, x_start: f64, x_end: f64) -> Vec<Bridge> {

@@ -65,8 +65,8 @@ pub struct SimRigParams {
     pub max_time: f64,
     /// Longest cool-down after the run while melt is still liquid, s (default 30).
     pub cool_down: f64,
-    /// Seed of the sensor noise and sparks, and of the run's burn rate when `burn_spread` is
-    /// positive.
+    /// Seed of the sensor noise and sparks, of the run's burn rate when `burn_spread` is
+    /// positive, and of the drops its re-sealing plugs hold with `KerfParams::melt_drop`.
     pub seed: u64,
     /// Run-to-run spread of the burn rate (`KerfParams::burn_speed`), a relative standard
     /// deviation in [0, 0.1] (default 0.015, *calibrated* in its scale below; 0: every run
