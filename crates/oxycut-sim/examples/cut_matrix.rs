@@ -104,6 +104,7 @@ fn main() {
             "descent_as_curtain" => k2.descent_as_curtain = x > 0.0,
             "melt_at_melting_point" => k2.melt_at_melting_point = x > 0.0,
             "top_face_melts" => k2.top_face_melts = x > 0.0,
+            "top_face_union" => k2.top_face_union = x > 0.0,
             "exact_bridge_depth" => k2.exact_bridge_depth = x > 0.0,
             "sub_cell_gap" => k2.sub_cell_gap = x > 0.0,
             "edge_from_burn_depth" => k2.edge_from_burn_depth = x > 0.0,

@@ -284,6 +284,11 @@ pub struct KerfParams {
     /// the face: the front's top 1 mm ran off 83 / 105 / 149 mm³ on 0.375 / 0.25 / 0.1875 mm
     /// cells, most of it as whole cells (SIM_STATUS.md, session 18).
     pub top_face_melts: bool,
+    /// Whether, with `top_face_melts`, a cell whose side and top faces have both melted sheds
+    /// the two layers' union, `a + b − a·b` of the cell for layers `a` and `b` deep, the
+    /// corner counted once (default false: the deeper of the two). A coarse cell's corner at
+    /// the kerf's top edge is where both faces melt. Needs `top_face_melts`.
+    pub top_face_union: bool,
     /// Whether the stream's reach over a melting wall cell is read at the face the melt would
     /// leave through (default false: at the cell's centre, the calibrated model). The kerf's
     /// front advances a column at a time; the face it exposes lies half a cell closer to the
@@ -392,6 +397,7 @@ impl Default for KerfParams {
             front_at_slag_temperature: false,
             melt_at_melting_point: false,
             top_face_melts: false,
+            top_face_union: false,
             reach_at_face: false,
             edge_from_burn_depth: false,
             deposit_at_freezing_depth: false,
@@ -458,6 +464,13 @@ impl KerfParams {
                 field: "melt_drop",
                 value: self.melt_drop,
                 reason: "needs seal_at_inspection",
+            });
+        }
+        if self.top_face_union && !self.top_face_melts {
+            return Err(SimError::InvalidParameter {
+                field: "top_face_union",
+                value: 1.0,
+                reason: "needs top_face_melts",
             });
         }
         if self.top_face_melts && !self.physical_runoff {
@@ -1846,10 +1859,14 @@ impl Kerf {
             .then(|| plate.face_temperature(i))
             .filter(|&ts| ts > p.melt && ts > t1)
             .map(|ts| ((0.5 * (ts - p.melt) / (ts - t1)).min(1.0), ts));
-        let (depth, face) = [side, top]
+        let (deeper, face) = [side, top]
             .into_iter()
             .flatten()
             .max_by(|a, b| a.0.total_cmp(&b.0))?;
+        let depth = match (side, top) {
+            (Some((a, _)), Some((b, _))) if p.top_face_union => a + b - a * b,
+            _ => deeper,
+        };
         let layer = depth - gone;
         if layer < MIN_LAYER {
             return None;
@@ -3842,6 +3859,70 @@ mod tests {
         assert!((e_layer - e(&plate, 1500.0)).abs() < 1e-6 * e_layer);
         let kept = 0.75 * plate.enthalpy_at(cell) + 0.25 * e_layer;
         assert!((kept - e_wall).abs() < 1e-9 * e_wall);
+        Ok(())
+    }
+
+    /// With `top_face_union` a wall cell at the kerf's top edge whose side and top faces have
+    /// both melted sheds `a + b − a·b` of itself, the two layers with their corner once;
+    /// without it the deeper layer. By hand: the side face extrapolated from the cell and the
+    /// one behind, the top face the half-cell surface's.
+    #[test]
+    fn a_corner_whose_two_faces_melted_sheds_their_union() -> Result<(), SimError> {
+        let params = PlateParams {
+            length: 0.01,
+            width: 0.006,
+            layers: 4,
+            thickness: 0.0127,
+            surface: crate::thermal::SurfaceModel::HalfCell,
+            ..PlateParams::default()
+        };
+        let mut plate = kerf_plate_with(params, |_, d| match d {
+            0 | 1 => 800.0,
+            2 => 1450.0,
+            3 => 1250.0,
+            _ => 1000.0,
+        })?;
+        let (nx, c) = (plate.dims().0, plate.center_row());
+        let (x, y) = plate.cell_center(nx / 2, c + 2);
+        let flame = crate::thermal::Flame {
+            x,
+            y,
+            power: 20_000.0,
+            sigma: 0.003,
+        };
+        plate.step(1e-6, Some(&flame))?;
+        let wall = plate.index(nx / 2, c + 2, 0).unwrap_or(0);
+        let behind = plate.index(nx / 2, c + 3, 0);
+        let t1 = plate.temperature_at(wall);
+        let t2 = behind.map_or(t1, |j| plate.temperature_at(j));
+        let ts = plate.face_temperature(wall);
+        let a = (t1 + 0.5 * (t1 - t2) - 1500.0) / (t1 - t2);
+        let b = 0.5 * (ts - 1500.0) / (ts - t1);
+        assert!(a > 0.1 && a < 0.5 && b > 0.1 && b < 0.5, "layers {a} / {b}");
+        let deeper = KerfParams {
+            physical_runoff: true,
+            top_face_melts: true,
+            ..KerfParams::default()
+        };
+        let union = KerfParams {
+            top_face_union: true,
+            ..deeper
+        };
+        let shed = |params: KerfParams| -> Result<f64, SimError> {
+            let mut p = plate.clone();
+            let mut kerf = Kerf::new(params, &p)?;
+            Ok(kerf
+                .molten_layer(&mut p, wall, behind)
+                .unwrap_or_default()
+                .0)
+        };
+        assert!((shed(deeper)? - a.max(b)).abs() < 1e-12);
+        assert!((shed(union)? - (a + b - a * b)).abs() < 1e-12);
+        let unread = KerfParams {
+            top_face_melts: false,
+            ..union
+        };
+        assert!(Kerf::new(unread, &plate).is_err(), "needs top_face_melts");
         Ok(())
     }
 
