@@ -125,11 +125,12 @@ impl ExperimentParams {
     }
 
     /// The grid-consistent configuration on cells `cell` m wide (issue 14, item 1;
-    /// SIM_STATUS.md, sessions 10–18): layers `3.175·cell` thick (not d/4), the half-cell
+    /// SIM_STATUS.md, sessions 10–19): layers `3.175·cell` thick (not d/4), the half-cell
     /// surface, physical runoff, a 4.5 m³/h oxygen supply, the slag's temperature and runoff,
     /// the seal read at inspection over an exact 2.38 mm window, the burn depth's edge, the melt
     /// held where it froze, the reaction heat's 0.75 / 2.3 mm reach, the melt leaving at the
-    /// melting point and the top face melting. Not the default: the calibrated model is.
+    /// melting point and the top face melting, with the corner it shares with the side face.
+    /// Not the default: the calibrated model is.
     pub fn grid_consistent(cell: f64) -> Self {
         let mut p = Self::default();
         let plate = &mut p.rig.plate;
@@ -158,6 +159,7 @@ impl ExperimentParams {
         k.reaction_depth = 2.3e-3;
         k.melt_at_melting_point = true;
         k.top_face_melts = true;
+        k.top_face_union = true;
         p
     }
 }

@@ -402,11 +402,12 @@ fn the_burn_converges_with_the_grid() {
 }
 
 /// Item 1's convergence test on the grid-consistent configuration
-/// ([`ExperimentParams::grid_consistent`], SIM_STATUS.md, session 18): the nine runs (slow,
+/// ([`ExperimentParams::grid_consistent`], SIM_STATUS.md, sessions 18–19): the nine runs (slow,
 /// controlled and fast on the three plates, seed 1) on 0.375 mm cells and on half the cell and
 /// the layer, 0.1875 mm: no success ratio moves by more than 0.05, and both grids keep the
 /// pattern (the thin plate and vision control cut through, ≥ 0.98; the thick plates re-seal
-/// slow and are lost fast). Measured: 0.047 at most (the slow ½ in cut, 0.131 / 0.178). Heavy (the finer nine take ≈23 min on 2 cores):
+/// slow and are lost fast). Measured: 0.006 at most (the slow 3/8 in cut, 0.144 / 0.150; on
+/// seed 2, by `cut_matrix`, 0.012). Heavy (1258 s on 2 cores beside another run):
 /// `cargo test --release -p oxycut-sim --test experiment -- --ignored halving`; its fast
 /// variant is `the_burn_converges_with_the_grid`.
 #[test]
