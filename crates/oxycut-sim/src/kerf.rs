@@ -287,7 +287,9 @@ pub struct KerfParams {
     /// Whether, with `top_face_melts`, a cell whose side and top faces have both melted sheds
     /// the two layers' union, `a + b − a·b` of the cell for layers `a` and `b` deep, the
     /// corner counted once (default false: the deeper of the two). A coarse cell's corner at
-    /// the kerf's top edge is where both faces melt. Needs `top_face_melts`.
+    /// the kerf's top edge is where both faces melt. The layers are taken as slabs across the
+    /// cell (the corner the two linear profiles melt is smaller), and the union leaves with
+    /// the deeper face's mean enthalpy. Needs `top_face_melts`.
     pub top_face_union: bool,
     /// Whether the stream's reach over a melting wall cell is read at the face the melt would
     /// leave through (default false: at the cell's centre, the calibrated model). The kerf's
@@ -351,11 +353,12 @@ pub struct KerfParams {
     /// down a kerf wall in drops, not as a film, and a plug of frozen melt is a few of them:
     /// a steady deposit near the skin it needs then seals a cut in patches, and how much of
     /// the path is sealed changes smoothly with the deposit instead of all at once where it
-    /// crosses the skin (SIM_STATUS.md, session 19). With this and `seal_at_inspection`,
-    /// each plug `freeze_spread` long holds a Poisson number of drops whose mean is the
-    /// deposit over it, and a window seals where that many drops make its skin. Each plug
-    /// draws its count from the run's seed ([`Kerf::with_drop_seed`]) at its place along the
-    /// plate, the same on every grid. Needs `seal_at_inspection`. Finite, ≥ 0.
+    /// crosses the skin (SIM_STATUS.md, session 19). With this and `seal_at_inspection`, a
+    /// station's window seals where a Poisson number of drops, of mean its deposit per length
+    /// times `freeze_spread`, makes its skin over the same length. Each plug `freeze_spread`
+    /// long draws one quantile from the run's seed ([`Kerf::with_drop_seed`]) at its place
+    /// along the plate, the same on every grid, which all its stations and windows share: an
+    /// even deposit seals a plug whole, a deposit that varies along it may seal part of it. Needs `seal_at_inspection`. Finite, ≥ 0.
     pub melt_drop: f64,
 }
 
@@ -1880,7 +1883,8 @@ impl Kerf {
         let e_cell = plate.enthalpy_at(i);
         if left - layer < MIN_LAYER {
             // A guard: the linear face profiles put the melting point less than half a cell
-            // in (`t1 < melt`), so `left − layer = 1 − depth > ½`. Were it reached, the layer
+            // in (`t1 < melt`), so `left − layer = 1 − depth > ½`, or with `top_face_union`
+            // `1 − (a + b − a·b) > ¼`. Were it reached, the layer
             // and the sliver behind it would leave together with the cell's enthalpy — the
             // sliver at the rest's `e_rest`, not the cell's mean.
             self.open(plate, i);
@@ -2148,6 +2152,10 @@ impl Kerf {
         let u = crate::camera::uniform(self.drop_seed ^ DROP_STREAM, place, 0);
         // `held` and `skin` are a station's, one cell long: over the plug, in drops.
         let drops = plug / (plate.params().cell * drop);
+        if !drops.is_finite() {
+            // Drops too small to count: the even deposit's limit.
+            return bridges.into_iter().any(|(held, skin)| held >= skin);
+        }
         bridges
             .into_iter()
             .any(|(held, skin)| drops_bridge(u, held * drops, skin * drops))
@@ -2270,8 +2278,9 @@ impl Kerf {
     /// How near each station between `x_start` and `x_end` (m) along the centre row is to
     /// being sealed at inspection: of its windows of layers, the one whose frozen melt comes
     /// nearest the skin that bridges its final kerf (a margin ≥ 1 seals, with
-    /// `seal_at_inspection`, and with `melt_drop` a margin is the plug's mean number of drops
-    /// over those it needs; none held where no gap is open). A probe of where a re-seal's
+    /// `seal_at_inspection` and without `melt_drop`; with it a margin is the mean number of
+    /// drops over the skin's, and the drops needed are a whole number; none held where no gap
+    /// is open). A probe of where a re-seal's
     /// threshold is crossed along the path (SIM_STATUS.md, session 13); it is computed
     /// whether or not `seal_at_inspection` is set.
     pub fn bridges(&self, plate: &Plate, x_start: f64, x_end: f64) -> Vec<Bridge> {
@@ -2371,7 +2380,8 @@ fn drops_bridge(u: f64, mean: f64, needed: f64) -> bool {
     if needed > MAX_DROPS {
         return mean >= needed;
     }
-    let k = needed.ceil() as u32;
+    // A skin a rounding error over a whole number of drops needs that number.
+    let k = (needed - 1e-9).ceil().max(1.0) as u32;
     // The Poisson terms in logs, so that a large mean does not underflow `e^−mean`.
     let (mut log_term, mut below) = (-mean, 0.0);
     for n in 0..k {
@@ -3058,6 +3068,46 @@ mod tests {
         assert!(low < 0.1 && high > 0.95, "{shares:?}");
         // Another seed, other patches.
         assert_ne!(sealed(1.0, drop, 1)?, sealed(1.0, drop, 2)?);
+        // Half the cell, a plug as many drops: the same plugs seal at the same places.
+        let fine = kerf_plate_with(
+            PlateParams {
+                length: 0.01,
+                width: 0.006,
+                layers: 4,
+                thickness: 0.0127,
+                cell: 0.5 * h,
+                ..PlateParams::default()
+            },
+            |_, _| 600.0,
+        )?;
+        let (nf, hf) = (fine.dims().0, fine.params().cell);
+        let skin_f = 3.0 * hf * hf * params.bridge_skin;
+        let mut kerf_f = Kerf::new(
+            KerfParams {
+                melt_drop: skin_f / hf * params.freeze_spread / 10.0,
+                ..params
+            },
+            &fine,
+        )?
+        .with_drop_seed(3);
+        for v in kerf_f.frozen.iter_mut().skip(2 * nf).take(nf) {
+            *v = skin_f;
+        }
+        let coarse = sealed(1.0, drop, 3)?;
+        let mut compared = 0;
+        for ixf in 4..nf - 4 {
+            let place = (fine.cell_center(ixf, fine.center_row()).0 / params.freeze_spread).floor();
+            if let Some(k) = stations.clone().position(|ix| plug(ix) == place) {
+                let here = kerf_f.sealed_at_inspection(&fine, ixf);
+                assert_eq!(
+                    Some(&here),
+                    coarse.get(k),
+                    "station {ixf} of the finer grid"
+                );
+                compared += 1;
+            }
+        }
+        assert!(compared > nf / 2, "{compared} of {nf}");
         let unread = KerfParams {
             melt_drop: drop,
             ..KerfParams::default()
@@ -3918,11 +3968,25 @@ mod tests {
         };
         assert!((shed(deeper)? - a.max(b)).abs() < 1e-12);
         assert!((shed(union)? - (a + b - a * b)).abs() < 1e-12);
+        // The union leaves with its mean enthalpy (the deeper face's), the rest keeps the rest.
+        let mut p = plate.clone();
+        let (layer, e_layer) = Kerf::new(union, &p)?
+            .molten_layer(&mut p, wall, behind)
+            .unwrap_or_default();
+        let (before, after) = (plate.enthalpy_at(wall), p.enthalpy_at(wall));
+        let kept = (1.0 - layer) * after + layer * e_layer;
+        assert!((kept - before).abs() < 1e-9 * before, "energy kept");
         let unread = KerfParams {
             top_face_melts: false,
             ..union
         };
-        assert!(Kerf::new(unread, &plate).is_err(), "needs top_face_melts");
+        assert!(matches!(
+            Kerf::new(unread, &plate),
+            Err(SimError::InvalidParameter {
+                field: "top_face_union",
+                ..
+            })
+        ));
         Ok(())
     }
 
