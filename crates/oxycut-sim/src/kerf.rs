@@ -3912,12 +3912,13 @@ mod tests {
         Ok(())
     }
 
-    /// With `top_face_union` a wall cell at the kerf's top edge whose side and top faces have
-    /// both melted sheds `a + b − a·b` of itself, the two layers with their corner once;
-    /// without it the deeper layer. By hand: the side face extrapolated from the cell and the
-    /// one behind, the top face the half-cell surface's.
-    #[test]
-    fn a_corner_whose_two_faces_melted_sheds_their_union() -> Result<(), SimError> {
+    /// A 4-layer ½ in plate with the half-cell surface and a kerf ([`kerf_plate_with`], each
+    /// cell at `t(layer, rows from the middle)` °C) under a 20 kW flame centred on the wall
+    /// cell beside the kerf: a 1 µs step sets the top cells' flux and moves nothing else. With
+    /// that wall cell's top-layer index and the one behind it.
+    fn flamed_kerf_edge(
+        t: impl Fn(usize, usize) -> f64,
+    ) -> Result<(Plate, usize, Option<usize>), SimError> {
         let params = PlateParams {
             length: 0.01,
             width: 0.006,
@@ -3926,12 +3927,7 @@ mod tests {
             surface: crate::thermal::SurfaceModel::HalfCell,
             ..PlateParams::default()
         };
-        let mut plate = kerf_plate_with(params, |_, d| match d {
-            0 | 1 => 800.0,
-            2 => 1450.0,
-            3 => 1250.0,
-            _ => 1000.0,
-        })?;
+        let mut plate = kerf_plate_with(params, t)?;
         let (nx, c) = (plate.dims().0, plate.center_row());
         let (x, y) = plate.cell_center(nx / 2, c + 2);
         let flame = crate::thermal::Flame {
@@ -3943,6 +3939,21 @@ mod tests {
         plate.step(1e-6, Some(&flame))?;
         let wall = plate.index(nx / 2, c + 2, 0).unwrap_or(0);
         let behind = plate.index(nx / 2, c + 3, 0);
+        Ok((plate, wall, behind))
+    }
+
+    /// With `top_face_union` a wall cell at the kerf's top edge whose side and top faces have
+    /// both melted sheds `a + b − a·b` of itself, the two layers with their corner once;
+    /// without it the deeper layer. By hand: the side face extrapolated from the cell and the
+    /// one behind, the top face the half-cell surface's.
+    #[test]
+    fn a_corner_whose_two_faces_melted_sheds_their_union() -> Result<(), SimError> {
+        let (plate, wall, behind) = flamed_kerf_edge(|_, d| match d {
+            0 | 1 => 800.0,
+            2 => 1450.0,
+            3 => 1250.0,
+            _ => 1000.0,
+        })?;
         let t1 = plate.temperature_at(wall);
         let t2 = behind.map_or(t1, |j| plate.temperature_at(j));
         let ts = plate.face_temperature(wall);
@@ -3996,27 +4007,9 @@ mod tests {
     /// cell that covers it, it sheds nothing (its side face is no hotter than its mean).
     #[test]
     fn a_flame_heated_top_face_sheds_its_molten_layer() -> Result<(), SimError> {
-        let params = PlateParams {
-            length: 0.01,
-            width: 0.006,
-            layers: 4,
-            thickness: 0.0127,
-            surface: crate::thermal::SurfaceModel::HalfCell,
-            ..PlateParams::default()
-        };
-        let mut plate = kerf_plate_with(params, |_, d| if d >= 2 { 1450.0 } else { 800.0 })?;
+        let (mut plate, wall, behind) =
+            flamed_kerf_edge(|_, d| if d >= 2 { 1450.0 } else { 800.0 })?;
         let (nx, c) = (plate.dims().0, plate.center_row());
-        // A strong flame over the wall sets the top cells' flux (a 1 µs step moves nothing).
-        let (x, y) = plate.cell_center(nx / 2, c + 2);
-        let flame = crate::thermal::Flame {
-            x,
-            y,
-            power: 20_000.0,
-            sigma: 0.003,
-        };
-        plate.step(1e-6, Some(&flame))?;
-        let wall = plate.index(nx / 2, c + 2, 0).unwrap_or(0);
-        let behind = plate.index(nx / 2, c + 3, 0);
         let (t1, ts) = (plate.temperature_at(wall), plate.face_temperature(wall));
         assert!(
             t1 < 1500.0 && ts > 1600.0,
