@@ -2143,19 +2143,16 @@ impl Kerf {
     fn sealed_at_inspection(&self, plate: &Plate, ix: usize) -> bool {
         let bridges = self.inspection_bridges(plate, ix);
         let (drop, plug) = (self.params.melt_drop, self.params.freeze_spread);
-        if drop <= 0.0 {
+        // `held` and `skin` are a station's, one cell long: over the plug, in drops.
+        let drops = plug / (plate.params().cell * drop);
+        // No drops, or drops too small to count (its limit): an even deposit.
+        if drop <= 0.0 || !drops.is_finite() {
             return bridges.into_iter().any(|(held, skin)| held >= skin);
         }
         // One draw per plug, at its place on the plate: the same plugs on every grid.
         let (x, _) = plate.cell_center(ix, plate.center_row());
         let place = (x / plug).floor() as i64 as u64;
         let u = crate::camera::uniform(self.drop_seed ^ DROP_STREAM, place, 0);
-        // `held` and `skin` are a station's, one cell long: over the plug, in drops.
-        let drops = plug / (plate.params().cell * drop);
-        if !drops.is_finite() {
-            // Drops too small to count: the even deposit's limit.
-            return bridges.into_iter().any(|(held, skin)| held >= skin);
-        }
         bridges
             .into_iter()
             .any(|(held, skin)| drops_bridge(u, held * drops, skin * drops))
