@@ -19,13 +19,23 @@ fn check(kind: ImageKind, data: &[u8], out: &mut DecodedImage) {
 
 fuzz_target!(|data: &[u8]| {
     let mut out = DecodedImage::default();
-    let Some((&selector, rest)) = data.split_first() else { return };
-    let kind = if selector & 1 == 0 { ImageKind::Raw } else { ImageKind::Compressed };
+    let Some((&selector, rest)) = data.split_first() else {
+        return;
+    };
+    let kind = if selector & 1 == 0 {
+        ImageKind::Raw
+    } else {
+        ImageKind::Compressed
+    };
     check(kind, rest, &mut out);
     let options = mcap::sans_io::LinearReaderOptions::default().with_record_length_limit(1 << 24);
     for message in mcap::io::MessageReader::new_with_options(data, options).take(64) {
         let Ok(message) = message else { break };
-        let kind = message.channel.schema.as_ref().and_then(|s| ImageKind::from_schema(&s.name));
+        let kind = message
+            .channel
+            .schema
+            .as_ref()
+            .and_then(|s| ImageKind::from_schema(&s.name));
         if let Some(kind) = kind {
             check(kind, &message.data, &mut out);
         }

@@ -4,9 +4,9 @@
 //! every stop leaves oxygen off and speed 0.
 #![no_main]
 
+mod input;
 #[path = "../../tests/common/invariants.rs"]
 mod invariants;
-mod input;
 
 use std::sync::OnceLock;
 
@@ -15,9 +15,9 @@ use input::Input;
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Point3;
 use oxycut::conditioning::PreheatParams;
+use oxycut::control::{ControlLaw, ControlParams, SettledParams};
 use oxycut::hardware::{ErrorKind, Frame};
 use oxycut::path::CutPath;
-use oxycut::control::{ControlLaw, ControlParams, SettledParams};
 use oxycut::session::{Conditioning, CuttingSession, OpenLoop, SessionParams, SupervisorParams};
 use oxycut::state::StateReference;
 use oxycut::synthetic::{flame_frame, SyntheticPool};
@@ -26,7 +26,14 @@ use oxycut::vision::{CalibrationParams, FrameView};
 fn images() -> &'static [RgbImage] {
     static IMAGES: OnceLock<Vec<RgbImage>> = OnceLock::new();
     IMAGES.get_or_init(|| {
-        let pool = |radius| SyntheticPool { center: (80.0, 60.0), radius, ..SyntheticPool::default() }.render(160, 120);
+        let pool = |radius| {
+            SyntheticPool {
+                center: (80.0, 60.0),
+                radius,
+                ..SyntheticPool::default()
+            }
+            .render(160, 120)
+        };
         vec![
             flame_frame(160, 120, (80.0, 60.0), 4.0, 1),
             pool(25.0),
@@ -96,11 +103,18 @@ fuzz_target!(|data: &[u8]| {
     let mut u = Input(data);
     let conditioning = match u.u8() % 3 {
         0 => Conditioning::Frames(usize::from(u.u8() % 8)),
-        1 => Conditioning::Automatic(PreheatParams { readiness: 0.5, hold: 0.1, timeout: 2.0 }),
+        1 => Conditioning::Automatic(PreheatParams {
+            readiness: 0.5,
+            hold: 0.1,
+            timeout: 2.0,
+        }),
         _ => Conditioning::External { timeout: 1.5 },
     };
     let params = SessionParams {
-        calibration: CalibrationParams { frames: 1 + usize::from(u.u8() % 3), max_spread: 2.0 },
+        calibration: CalibrationParams {
+            frames: 1 + usize::from(u.u8() % 3),
+            max_spread: 2.0,
+        },
         conditioning,
         control: control(&mut u),
         supervisor: supervisor(&mut u),
@@ -108,7 +122,8 @@ fuzz_target!(|data: &[u8]| {
     };
     let open_loop = open_loop(&mut u);
     let length = 0.0005 + f64::from(u.u8()) * 1e-4;
-    let path = CutPath::straight(Point3::origin(), Point3::new(length, 0.0, 0.0)).expect("valid path");
+    let path =
+        CutPath::straight(Point3::origin(), Point3::new(length, 0.0, 0.0)).expect("valid path");
     let session = CuttingSession::new(params, path).and_then(|s| match open_loop {
         Some(o) => s.with_open_loop(o),
         None => Ok(s),
@@ -123,7 +138,10 @@ fuzz_target!(|data: &[u8]| {
             return;
         }
     };
-    assert!(valid, "invalid parameters accepted: {params:?} {open_loop:?}");
+    assert!(
+        valid,
+        "invalid parameters accepted: {params:?} {open_loop:?}"
+    );
     let mut checker = invariants::Checker::new(invariants::Limits::of(&params, open_loop));
     let images = images();
     let mut t = f64::from(u.u8());
@@ -142,7 +160,10 @@ fuzz_target!(|data: &[u8]| {
                     _ => u.f64_near(0.01),
                 };
                 let image = &images[usize::from(op) % images.len()];
-                Some(session.tick(Frame { timestamp: t, image: FrameView::from(image) }))
+                Some(session.tick(Frame {
+                    timestamp: t,
+                    image: FrameView::from(image),
+                }))
             }
             220..=229 => Some(session.actuator_fault(ErrorKind::Other, "injected")),
             230..=239 => session.watchdog(t + f64::from(u.u8()) / 20.0),
