@@ -358,7 +358,8 @@ pub struct KerfParams {
     /// times `freeze_spread`, makes its skin over the same length. Each plug `freeze_spread`
     /// long draws one quantile from the run's seed ([`Kerf::with_drop_seed`]) at its place
     /// along the plate, the same on every grid, which all its stations and windows share: an
-    /// even deposit seals a plug whole, a deposit that varies along it may seal part of it. Needs `seal_at_inspection`. Finite, ≥ 0.
+    /// even deposit seals a plug whole, a deposit that varies along it may seal part of it.
+    /// Needs `seal_at_inspection`. Finite, ≥ 0.
     pub melt_drop: f64,
 }
 
