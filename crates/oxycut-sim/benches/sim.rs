@@ -2,24 +2,45 @@
 //! plate, one kerf step, one rendered 640 × 480 frame, and one frame interval (1/30 s) of the
 //! plate and the kerf the old way (explicit sub-steps throughout) and the new way (the kerf's
 //! window explicit, the rest super-stepped; session 5) — on a plate mid-cut (preheated and cut
-//! for 1 s at 1 cm/s), so that the hot region, the kerf and the pool are in view.
+//! for 1 s at 1 cm/s), so that the hot region, the kerf and the pool are in view. And one kerf
+//! step of the grid-consistent set-up on 0.3 mm layers (session 21), whose runoff scans every
+//! layer, mid-cut the same way.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use oxycut_sim::{
     camera::{CameraParams, Renderer},
+    experiment::ExperimentParams,
     kerf::{Jet, Kerf, KerfParams},
     thermal::{Flame, Plate, PlateParams, SuperStep},
 };
 
 fn mid_cut() -> (Plate, Kerf, (f64, f64)) {
-    let mut plate = Plate::new(PlateParams {
+    let plate = PlateParams {
         thickness: 0.5 * 0.0254,
         length: 0.09,
         width: 0.03,
         ..PlateParams::default()
-    })
-    .expect("valid plate");
-    let mut kerf = Kerf::new(KerfParams::default(), &plate).expect("valid kerf");
+    };
+    mid_cut_with(plate, KerfParams::default())
+}
+
+/// The grid-consistent set-up (`ExperimentParams::grid_consistent`, 0.375 mm cells) on 0.3 mm
+/// layers, on a smaller plate than the experiment's.
+fn mid_cut_thin_layers() -> (Plate, Kerf, (f64, f64)) {
+    let p = ExperimentParams::grid_consistent(0.375e-3);
+    let plate = PlateParams {
+        thickness: 0.5 * 0.0254,
+        length: 0.04,
+        width: 0.02,
+        layer_thickness: 0.3e-3,
+        ..p.rig.plate
+    };
+    mid_cut_with(plate, p.rig.kerf)
+}
+
+fn mid_cut_with(plate: PlateParams, kerf: KerfParams) -> (Plate, Kerf, (f64, f64)) {
+    let mut plate = Plate::new(plate).expect("valid plate");
+    let mut kerf = Kerf::new(kerf, &plate).expect("valid kerf");
     let dt = 0.95 * plate.stable_dt();
     let mut x = 0.015;
     let mut t = 0.0;
@@ -70,6 +91,18 @@ fn bench(c: &mut Criterion) {
     let (mut p, mut k) = (plate.clone(), kerf.clone());
     c.bench_function("sim/kerf_step_0.5in", |b| {
         b.iter(|| k.step(&mut p, dt, &jet).expect("valid"))
+    });
+    let (mut p, mut k, at) = mid_cut_thin_layers();
+    let (thin_dt, thin_jet) = (
+        0.95 * p.stable_dt(),
+        Jet {
+            x: at.0,
+            y: 0.0,
+            oxygen: true,
+        },
+    );
+    c.bench_function("sim/kerf_step_0.5in_thin_layers", |b| {
+        b.iter(|| k.step(&mut p, thin_dt, &thin_jet).expect("valid"))
     });
     // One frame interval at 1 cm/s, as `SimRig::advance` runs it (before: explicit steps of
     // the whole plate between the kerf's; after: `Plate::advance_windowed`).

@@ -1636,7 +1636,7 @@ impl Kerf {
                 if plate
                     .temperatures()
                     .get(row)
-                    .is_some_and(|ts| ts.iter().all(|&t| t < candidate))
+                    .is_some_and(|ts| all_below(ts, candidate))
                 {
                     continue;
                 }
@@ -2392,6 +2392,16 @@ fn drops_bridge(u: f64, mean: f64, needed: f64) -> bool {
     true
 }
 
+/// Whether every temperature in `ts` is below `limit` (false for a NaN, as `t < limit` is).
+/// Chunks of eight without short-circuiting inside them, which the compiler vectorises: the
+/// runoff scan tests every row of the plate each step and most rows are cold (BENCHMARKS.md,
+/// session 21).
+fn all_below(ts: &[f64], limit: f64) -> bool {
+    let mut chunks = ts.chunks_exact(8);
+    let cold = chunks.all(|c| c.iter().fold(true, |all, &t| all & (t < limit)));
+    cold && chunks.remainder().iter().all(|&t| t < limit)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -2444,6 +2454,25 @@ mod tests {
         Ok(plate)
     }
 
+    /// The runoff scan's row test is `t < limit` for every cell: a hot or NaN cell anywhere in
+    /// a row of any length (in the chunks of eight or in the remainder) makes it false.
+    #[test]
+    fn all_below_is_every_cell_below_the_limit() {
+        for n in 0..40 {
+            let cold = vec![999.0; n];
+            assert!(all_below(&cold, 1000.0), "{n} cold cells");
+            for at in 0..n {
+                for odd in [1000.0, 1e6, f64::NAN, f64::INFINITY] {
+                    let mut row = cold.clone();
+                    if let Some(t) = row.get_mut(at) {
+                        *t = odd;
+                    }
+                    assert!(!all_below(&row, 1000.0), "{odd} at {at} of {n}");
+                }
+            }
+        }
+        assert!(all_below(&[f64::NEG_INFINITY; 9], 0.0));
+    }
     #[test]
     fn hot_steel_in_the_jet_burns_through_and_heats() -> Result<(), SimError> {
         let mut plate = plate()?;
