@@ -2473,6 +2473,7 @@ mod tests {
         }
         assert!(all_below(&[f64::NEG_INFINITY; 9], 0.0));
     }
+
     #[test]
     fn hot_steel_in_the_jet_burns_through_and_heats() -> Result<(), SimError> {
         let mut plate = plate()?;
