@@ -58,7 +58,11 @@
 //! The cut outcome ([`CutOutcome`]) is read after the plate has cooled: a station along the path
 //! is cut when its centre-row column is open through every layer.
 
-use crate::{non_negative, positive, thermal::Plate, unit_interval, SimError};
+use crate::{
+    non_negative, positive,
+    thermal::{Plate, HOT_BLOCK},
+    unit_interval, SimError,
+};
 
 /// Oxidation and kerf parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -1629,53 +1633,51 @@ impl Kerf {
         };
         for iz in 0..layers {
             for iy in 0..ny {
-                // Most of the layer is below the melting point: test that first, on the row's
-                // temperatures as a slice (cells melted earlier in the scan are open and skipped
-                // below, as before).
-                let row = (iz * ny + iy) * nx..(iz * ny + iy + 1) * nx;
-                if plate
-                    .temperatures()
-                    .get(row)
-                    .is_some_and(|ts| all_below(ts, candidate))
-                {
-                    continue;
-                }
-                for ix in 0..nx {
-                    let Some(i) = plate.index(ix, iy, iz) else {
-                        continue;
-                    };
-                    if plate.is_open(i) || plate.temperature_at(i) < candidate {
+                // Most of the plate is below the melting point: skip the blocks of a row whose
+                // bound says so (read as the scan reaches them, since the melt shed heats the
+                // walls it passes; cells melted earlier in the scan are open and skipped below).
+                let blocks = nx.div_ceil(HOT_BLOCK);
+                for block in 0..blocks {
+                    if plate.hottest_in_block(iy, iz, block) < candidate {
                         continue;
                     }
-                    // Neighbours beside and above, each with the cell opposite it (for the
-                    // face's temperature).
-                    let x1 = (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten();
-                    let x0 = ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz));
-                    let y1 = (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten();
-                    let y0 = iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz));
-                    let above = iz.checked_sub(1).and_then(|z| plate.index(ix, iy, z));
-                    let below = plate.index(ix, iy, iz + 1);
-                    let faces = [(x1, x0), (x0, x1), (y1, y0), (y0, y1), (above, below)];
-                    let Some((face, &(_, opposite))) = faces
-                        .iter()
-                        .enumerate()
-                        .find(|(_, (open, ..))| open.is_some_and(|j| plate.is_open(j)))
-                    else {
-                        continue;
-                    };
-                    let cleared = self.cleared_at(plate, jet, ix, iy, face);
-                    if cleared >= 1.0 && !p.blow_out_melt {
-                        // In the stream molten steel keeps burning.
-                        continue;
+                    for ix in block * HOT_BLOCK..((block + 1) * HOT_BLOCK).min(nx) {
+                        let Some(i) = plate.index(ix, iy, iz) else {
+                            continue;
+                        };
+                        if plate.is_open(i) || plate.temperature_at(i) < candidate {
+                            continue;
+                        }
+                        // Neighbours beside and above, each with the cell opposite it (for the
+                        // face's temperature).
+                        let x1 = (ix + 1 < nx).then(|| plate.index(ix + 1, iy, iz)).flatten();
+                        let x0 = ix.checked_sub(1).and_then(|x| plate.index(x, iy, iz));
+                        let y1 = (iy + 1 < ny).then(|| plate.index(ix, iy + 1, iz)).flatten();
+                        let y0 = iy.checked_sub(1).and_then(|y| plate.index(ix, y, iz));
+                        let above = iz.checked_sub(1).and_then(|z| plate.index(ix, iy, z));
+                        let below = plate.index(ix, iy, iz + 1);
+                        let faces = [(x1, x0), (x0, x1), (y1, y0), (y0, y1), (above, below)];
+                        let Some((face, &(_, opposite))) = faces
+                            .iter()
+                            .enumerate()
+                            .find(|(_, (open, ..))| open.is_some_and(|j| plate.is_open(j)))
+                        else {
+                            continue;
+                        };
+                        let cleared = self.cleared_at(plate, jet, ix, iy, face);
+                        if cleared >= 1.0 && !p.blow_out_melt {
+                            // In the stream molten steel keeps burning.
+                            continue;
+                        }
+                        let Some((molten, e_melt)) =
+                            self.molten_layer(plate, i, opposite.filter(|&j| !plate.is_open(j)))
+                        else {
+                            continue;
+                        };
+                        // The stream blows its share out with the slag; the rest runs off.
+                        // `face` indexes `faces`: ahead, behind, the two sides, above.
+                        self.shed(plate, (ix, iy, iz), face, molten, e_melt, cleared);
                     }
-                    let Some((molten, e_melt)) =
-                        self.molten_layer(plate, i, opposite.filter(|&j| !plate.is_open(j)))
-                    else {
-                        continue;
-                    };
-                    // The stream blows its share out with the slag; the rest runs off.
-                    // `face` indexes `faces`: ahead, behind, the two sides, above.
-                    self.shed(plate, (ix, iy, iz), face, molten, e_melt, cleared);
                 }
             }
         }
@@ -2392,16 +2394,6 @@ fn drops_bridge(u: f64, mean: f64, needed: f64) -> bool {
     true
 }
 
-/// Whether every temperature in `ts` is below `limit` (false for a NaN, as `t < limit` is).
-/// Chunks of eight without short-circuiting inside them, which the compiler vectorises: the
-/// runoff scan tests every row of the plate each step and most rows are cold (BENCHMARKS.md,
-/// session 21).
-fn all_below(ts: &[f64], limit: f64) -> bool {
-    let mut chunks = ts.chunks_exact(8);
-    let cold = chunks.all(|c| c.iter().fold(true, |all, &t| all & (t < limit)));
-    cold && chunks.remainder().iter().all(|&t| t < limit)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -2456,24 +2448,6 @@ mod tests {
 
     /// The runoff scan's row test is `t < limit` for every cell: a hot or NaN cell anywhere in
     /// a row of any length (in the chunks of eight or in the remainder) makes it false.
-    #[test]
-    fn all_below_is_every_cell_below_the_limit() {
-        for n in 0..40 {
-            let cold = vec![999.0; n];
-            assert!(all_below(&cold, 1000.0), "{n} cold cells");
-            for at in 0..n {
-                for odd in [1000.0, 1e6, f64::NAN, f64::INFINITY] {
-                    let mut row = cold.clone();
-                    if let Some(t) = row.get_mut(at) {
-                        *t = odd;
-                    }
-                    assert!(!all_below(&row, 1000.0), "{odd} at {at} of {n}");
-                }
-            }
-        }
-        assert!(all_below(&[f64::NEG_INFINITY; 9], 0.0));
-    }
-
     #[test]
     fn hot_steel_in_the_jet_burns_through_and_heats() -> Result<(), SimError> {
         let mut plate = plate()?;

@@ -209,6 +209,10 @@ pub struct Plate {
     flame_cols: (usize, usize),
     /// Per row (`iz·ny + iy`): how many of its cells are open.
     row_open: Vec<u32>,
+    /// Per row and block of [`HOT_BLOCK`] columns (`row·blocks + ix/HOT_BLOCK`): at least the
+    /// highest temperature of its closed cells, °C (+∞ for a NaN), so that a scan for hot
+    /// cells ([`hottest_in_block`](Self::hottest_in_block)) skips the cold plate.
+    hot: Vec<f64>,
     /// Scratch: one row's potentials with each end repeated (no flux through a plate edge).
     row_ext: Vec<f64>,
     /// The flame's Gaussian factor per row (for `flame_gy_for`).
@@ -545,6 +549,7 @@ impl Plate {
             flame_flux: vec![0.0; nx * ny],
             flame_cols: (0, 0),
             row_open: vec![0; ny * nz],
+            hot: vec![t0; ny * nz * nx.div_ceil(HOT_BLOCK)],
             row_ext: vec![0.0; nx + 2],
             flame_gy: Vec::new(),
             flame_gy_for: None,
@@ -718,6 +723,35 @@ impl Plate {
         self.open.get(i).copied().unwrap_or(true)
     }
 
+    /// At least the highest temperature of the closed cells in columns
+    /// `block·HOT_BLOCK..(block + 1)·HOT_BLOCK` of row `(iy, iz)`, °C (+∞ for a NaN among them,
+    /// −∞ for none; +∞ off the grid): a scan for cells at or above some temperature can skip
+    /// a block below it.
+    pub fn hottest_in_block(&self, iy: usize, iz: usize, block: usize) -> f64 {
+        let blocks = self.nx.div_ceil(HOT_BLOCK);
+        if iy >= self.ny || iz >= self.nz || block >= blocks {
+            return f64::INFINITY;
+        }
+        self.hot
+            .get((iz * self.ny + iy) * blocks + block)
+            .copied()
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// Raises cell `i`'s block bound ([`hottest_in_block`](Self::hottest_in_block)) to its
+    /// temperature, if closed.
+    fn bump_hot(&mut self, i: usize) {
+        let blocks = self.nx.div_ceil(HOT_BLOCK);
+        let (row, ix) = (i / self.nx.max(1), i % self.nx.max(1));
+        if self.open.get(i).copied().unwrap_or(true) {
+            return;
+        }
+        let t = hot_value(self.temp.get(i).copied().unwrap_or(f64::NAN));
+        if let Some(h) = self.hot.get_mut(row * blocks + ix / HOT_BLOCK) {
+            *h = h.max(t);
+        }
+    }
+
     /// Removes (`true`) or restores (`false`) cell `i`. A restored cell keeps the enthalpy it
     /// had, or takes `temperature` (°C) when given.
     pub fn set_open(&mut self, i: usize, open: bool, temperature: Option<f64>) {
@@ -740,6 +774,7 @@ impl Plate {
             let e = self.tables.enthalpy(t);
             self.set_enthalpy(i, e);
         }
+        self.bump_hot(i);
     }
 
     /// Specific enthalpy of cell `i`, J/kg (0 for an index off the grid).
@@ -763,6 +798,7 @@ impl Plate {
             *ti = t;
             *pi = phi;
         }
+        self.bump_hot(i);
     }
 
     /// Total enthalpy of the remaining cells, J (relative to 0 °C).
@@ -1173,6 +1209,7 @@ impl Plate {
             flame_q,
             flame_cols,
             row_open,
+            hot,
             row_ext,
             stages,
             ybuf,
@@ -1488,6 +1525,23 @@ impl Plate {
                         stages,
                     );
                 }
+                // The new temperatures' block bounds, for the scans for hot cells.
+                if !matches!(update, Update::Rate) {
+                    let blocks = nx.div_ceil(HOT_BLOCK);
+                    for span in region.spans(iy, nx).iter().flatten() {
+                        for block in span.lo / HOT_BLOCK..span.hi.div_ceil(HOT_BLOCK) {
+                            let cells = r * nx + block * HOT_BLOCK
+                                ..r * nx + ((block + 1) * HOT_BLOCK).min(nx);
+                            if let (Some(ts), Some(os), Some(h)) = (
+                                temp.get(cells.clone()),
+                                open.get(cells),
+                                hot.get_mut(r * blocks + block),
+                            ) {
+                                *h = block_hottest(ts, os);
+                            }
+                        }
+                    }
+                }
             }
         }
         if matches!(update, Update::Rate) {
@@ -1633,23 +1687,44 @@ impl Plate {
                 .copied()
                 .unwrap_or(false)
         };
-        // Width of the open run along y through an open cell, m.
-        let width = |ix: usize, iy: usize, iz: usize| -> f64 {
-            let up = (iy + 1..ny).take_while(|&y| open(ix, y, iz)).count();
-            let down = (0..iy).rev().take_while(|&y| open(ix, y, iz)).count();
-            (1 + up + down) as f64 * h
-        };
-        let open_above = |ix: usize, iy: usize, iz: usize| (0..=iz).all(|z| open(ix, iy, z));
-        let open_below = |ix: usize, iy: usize, iz: usize| (iz..nz).all(|z| open(ix, iy, z));
+        // Slabs `ix − 1 ..= ix + 1` of the dirty slab `ix`, each as its open runs
+        // (`OpenRuns`): a face's view needs its slot's width and whether it is open to the top
+        // or the bottom, and scanning for them cell by cell made this O(nz²) per column.
+        let runs = |ix: usize| OpenRuns::of(&self.open, (nx, ny, nz), ix);
+        let width = |r: &OpenRuns, iy: usize, iz: usize| r.width(iy, iz) as f64 * h;
         let wall = |a: f64, w: f64| 0.5 * (1.0 - a / (a * a + w * w).sqrt());
         let floor = |a: f64, w: f64| ((w * w + a * a).sqrt() - a) / w;
-        let mut updates: Vec<(usize, f64, f64)> = Vec::new();
+        let (area_conv, area_rad) = (&mut self.area_conv, &mut self.area_rad);
+        let mut set = |i: usize, c: f64, r: f64| {
+            if let (Some(ac), Some(ar)) = (area_conv.get_mut(i), area_rad.get_mut(i)) {
+                *ac = c;
+                *ar = r;
+            }
+        };
         for ix in (0..nx).filter(|&ix| self.dirty.get(ix).copied().unwrap_or(false)) {
+            let here = runs(ix);
+            let (left, right) = (
+                ix.checked_sub(1).map(runs),
+                (ix + 1 < nx).then(|| runs(ix + 1)),
+            );
             for iz in 0..nz {
                 for iy in 0..ny {
                     let i = (iz * ny + iy) * nx + ix;
                     if open(ix, iy, iz) {
-                        updates.push((i, 0.0, 0.0));
+                        set(i, 0.0, 0.0);
+                        continue;
+                    }
+                    // Inside the plate with no open neighbour: no exposed face.
+                    let inside = iz > 0 && iz + 1 < nz;
+                    if inside
+                        && !((ix > 0 && open(ix - 1, iy, iz))
+                            || (ix + 1 < nx && open(ix + 1, iy, iz))
+                            || (iy > 0 && open(ix, iy - 1, iz))
+                            || (iy + 1 < ny && open(ix, iy + 1, iz))
+                            || open(ix, iy, iz - 1)
+                            || open(ix, iy, iz + 1))
+                    {
+                        set(i, 0.0, 0.0);
                         continue;
                     }
                     let (mut conv, mut rad) = (0.0, 0.0);
@@ -1662,54 +1737,147 @@ impl Plate {
                     // Top and bottom faces.
                     if iz == 0 {
                         face(h * h, 1.0);
-                    } else if open_above(ix, iy, iz - 1) {
-                        face(h * h, floor(iz as f64 * dz, width(ix, iy, iz - 1)));
+                    } else if here.open_above(iy, iz - 1) {
+                        face(h * h, floor(iz as f64 * dz, width(&here, iy, iz - 1)));
                     }
                     if iz + 1 == nz {
                         face(h * h, 1.0);
-                    } else if open_below(ix, iy, iz + 1) {
+                    } else if here.open_below(iy, iz + 1) {
                         face(
                             h * h,
-                            floor((nz - 1 - iz) as f64 * dz, width(ix, iy, iz + 1)),
+                            floor((nz - 1 - iz) as f64 * dz, width(&here, iy, iz + 1)),
                         );
                     }
                     // Side faces bordering an open cell (a kerf wall, the cut front).
                     let sides = [
-                        (ix.checked_sub(1), Some(iy)),
-                        ((ix + 1 < nx).then_some(ix + 1), Some(iy)),
-                        (Some(ix), iy.checked_sub(1)),
-                        (Some(ix), (iy + 1 < ny).then_some(iy + 1)),
+                        (ix.checked_sub(1), left.as_ref(), Some(iy)),
+                        ((ix + 1 < nx).then_some(ix + 1), right.as_ref(), Some(iy)),
+                        (Some(ix), Some(&here), iy.checked_sub(1)),
+                        (Some(ix), Some(&here), (iy + 1 < ny).then_some(iy + 1)),
                     ];
-                    for (jx, jy) in sides {
-                        let (Some(jx), Some(jy)) = (jx, jy) else {
+                    for (jx, slab, jy) in sides {
+                        let (Some(jx), Some(slab), Some(jy)) = (jx, slab, jy) else {
                             continue;
                         };
                         if !open(jx, jy, iz) {
                             continue;
                         }
-                        let w = width(jx, jy, iz);
+                        let w = width(slab, jy, iz);
                         let (a, b) = ((iz as f64 + 0.5) * dz, (nz as f64 - iz as f64 - 0.5) * dz);
                         let mut view = 0.0;
-                        if open_above(jx, jy, iz) {
+                        if slab.open_above(jy, iz) {
                             view += wall(a, w);
                         }
-                        if open_below(jx, jy, iz) {
+                        if slab.open_below(jy, iz) {
                             view += wall(b, w);
                         }
                         face(h * dz, view);
                     }
-                    updates.push((i, conv / mass, rad / mass));
+                    set(i, conv / mass, rad / mass);
                 }
-            }
-        }
-        for (i, c, r) in updates {
-            if let (Some(ac), Some(ar)) = (self.area_conv.get_mut(i), self.area_rad.get_mut(i)) {
-                *ac = c;
-                *ar = r;
             }
         }
         self.dirty.fill(false);
         self.any_dirty = false;
+    }
+}
+
+/// One slab `ix` of the plate (its `(iy, iz)` cells) as open runs, for the view factors of
+/// [`Plate::refresh_surfaces`].
+struct OpenRuns {
+    ny: usize,
+    nz: usize,
+    /// Per row `iy`: how many cells from the top are open in a row.
+    from_top: Vec<usize>,
+    /// Per row `iy`: how many cells from the bottom are open in a row.
+    from_bottom: Vec<usize>,
+    /// Per cell `iz·ny + iy`: the length along y of the open run through it (0: closed).
+    run: Vec<usize>,
+}
+
+impl OpenRuns {
+    fn of(open: &[bool], (nx, ny, nz): (usize, usize, usize), ix: usize) -> Self {
+        let at =
+            |iy: usize, iz: usize| open.get((iz * ny + iy) * nx + ix).copied().unwrap_or(false);
+        let from_top = (0..ny)
+            .map(|iy| (0..nz).take_while(|&iz| at(iy, iz)).count())
+            .collect();
+        let from_bottom = (0..ny)
+            .map(|iy| (0..nz).rev().take_while(|&iz| at(iy, iz)).count())
+            .collect();
+        let mut run = vec![0; ny * nz];
+        for iz in 0..nz {
+            let mut iy = 0;
+            while iy < ny {
+                let len = (iy..ny).take_while(|&y| at(y, iz)).count();
+                if let Some(cells) = run.get_mut(iz * ny + iy..iz * ny + iy + len) {
+                    cells.fill(len);
+                }
+                iy += len.max(1);
+            }
+        }
+        Self {
+            ny,
+            nz,
+            from_top,
+            from_bottom,
+            run,
+        }
+    }
+
+    /// Whether cells `0..=iz` of row `iy` are all open.
+    fn open_above(&self, iy: usize, iz: usize) -> bool {
+        self.from_top.get(iy).is_some_and(|&k| iz < k)
+    }
+
+    /// Whether cells `iz..nz` of row `iy` are all open.
+    fn open_below(&self, iy: usize, iz: usize) -> bool {
+        self.from_bottom
+            .get(iy)
+            .is_some_and(|&k| iz < self.nz && self.nz - iz <= k)
+    }
+
+    /// The open run along y through cell `(iy, iz)`, in cells (0 if it is closed).
+    fn width(&self, iy: usize, iz: usize) -> usize {
+        self.run.get(iz * self.ny + iy).copied().unwrap_or(0)
+    }
+}
+
+/// The columns of one block of [`Plate::hottest_in_block`].
+pub const HOT_BLOCK: usize = 16;
+
+/// A temperature for a block bound: a NaN counts as +∞ (a scan must not skip it).
+fn hot_value(t: f64) -> f64 {
+    if t.is_nan() {
+        f64::INFINITY
+    } else {
+        t
+    }
+}
+
+/// The highest temperature of the closed cells of `ts` (`os`: open), NaN as +∞, −∞ for none.
+fn block_hottest(ts: &[f64], os: &[bool]) -> f64 {
+    // Eight lanes without branches, so that it vectorises (it runs after every row a sweep
+    // updates); a NaN is marked, not compared.
+    let (mut lanes, mut nan) = ([f64::NEG_INFINITY; 8], false);
+    let (tc, oc) = (ts.chunks_exact(8), os.chunks_exact(8));
+    let (tr, or) = (tc.remainder(), oc.remainder());
+    for (t8, o8) in tc.zip(oc) {
+        for ((m, &t), &o) in lanes.iter_mut().zip(t8).zip(o8) {
+            let t = if o { f64::NEG_INFINITY } else { t };
+            nan |= t.is_nan();
+            *m = if t > *m { t } else { *m };
+        }
+    }
+    for ((m, &t), &o) in lanes.iter_mut().zip(tr).zip(or) {
+        let t = if o { f64::NEG_INFINITY } else { t };
+        nan |= t.is_nan();
+        *m = if t > *m { t } else { *m };
+    }
+    if nan {
+        f64::INFINITY
+    } else {
+        lanes.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
     }
 }
 
@@ -1898,6 +2066,9 @@ mod tests {
                 (*t, *p) = tables.state(next);
             }
         }
+        for i in 0..this.e.len() {
+            this.bump_hot(i);
+        }
         this.time += dt;
         Ok(())
     }
@@ -1987,6 +2158,217 @@ mod tests {
             ra[i] += f;
             rb[i] -= f;
         }
+    }
+
+    /// The exposed areas cell by cell, as `refresh_surfaces` found them before it read the
+    /// slabs as open runs (session 23): its reference.
+    fn reference_areas(this: &Plate) -> (Vec<f64>, Vec<f64>) {
+        let (nx, ny, nz) = (this.nx, this.ny, this.nz);
+        let (h, dz) = (this.params.cell, this.dz);
+        let mass = DENSITY * h * h * dz;
+        let open = |ix: usize, iy: usize, iz: usize| -> bool {
+            this.open
+                .get((iz * ny + iy) * nx + ix)
+                .copied()
+                .unwrap_or(false)
+        };
+        // Width of the open run along y through an open cell, m.
+        let width = |ix: usize, iy: usize, iz: usize| -> f64 {
+            let up = (iy + 1..ny).take_while(|&y| open(ix, y, iz)).count();
+            let down = (0..iy).rev().take_while(|&y| open(ix, y, iz)).count();
+            (1 + up + down) as f64 * h
+        };
+        let open_above = |ix: usize, iy: usize, iz: usize| (0..=iz).all(|z| open(ix, iy, z));
+        let open_below = |ix: usize, iy: usize, iz: usize| (iz..nz).all(|z| open(ix, iy, z));
+        let wall = |a: f64, w: f64| 0.5 * (1.0 - a / (a * a + w * w).sqrt());
+        let floor = |a: f64, w: f64| ((w * w + a * a).sqrt() - a) / w;
+        let mut updates: Vec<(usize, f64, f64)> = Vec::new();
+        for ix in 0..nx {
+            for iz in 0..nz {
+                for iy in 0..ny {
+                    let i = (iz * ny + iy) * nx + ix;
+                    if open(ix, iy, iz) {
+                        updates.push((i, 0.0, 0.0));
+                        continue;
+                    }
+                    let (mut conv, mut rad) = (0.0, 0.0);
+                    let mut face = |area: f64, view: f64| {
+                        if view > 0.0 {
+                            conv += area;
+                            rad += area * view;
+                        }
+                    };
+                    // Top and bottom faces.
+                    if iz == 0 {
+                        face(h * h, 1.0);
+                    } else if open_above(ix, iy, iz - 1) {
+                        face(h * h, floor(iz as f64 * dz, width(ix, iy, iz - 1)));
+                    }
+                    if iz + 1 == nz {
+                        face(h * h, 1.0);
+                    } else if open_below(ix, iy, iz + 1) {
+                        face(
+                            h * h,
+                            floor((nz - 1 - iz) as f64 * dz, width(ix, iy, iz + 1)),
+                        );
+                    }
+                    // Side faces bordering an open cell (a kerf wall, the cut front).
+                    let sides = [
+                        (ix.checked_sub(1), Some(iy)),
+                        ((ix + 1 < nx).then_some(ix + 1), Some(iy)),
+                        (Some(ix), iy.checked_sub(1)),
+                        (Some(ix), (iy + 1 < ny).then_some(iy + 1)),
+                    ];
+                    for (jx, jy) in sides {
+                        let (Some(jx), Some(jy)) = (jx, jy) else {
+                            continue;
+                        };
+                        if !open(jx, jy, iz) {
+                            continue;
+                        }
+                        let w = width(jx, jy, iz);
+                        let (a, b) = ((iz as f64 + 0.5) * dz, (nz as f64 - iz as f64 - 0.5) * dz);
+                        let mut view = 0.0;
+                        if open_above(jx, jy, iz) {
+                            view += wall(a, w);
+                        }
+                        if open_below(jx, jy, iz) {
+                            view += wall(b, w);
+                        }
+                        face(h * dz, view);
+                    }
+                    updates.push((i, conv / mass, rad / mass));
+                }
+            }
+        }
+        let (mut conv, mut rad) = (vec![0.0; this.e.len()], vec![0.0; this.e.len()]);
+        for (i, c, r) in updates {
+            if let (Some(ac), Some(ar)) = (conv.get_mut(i), rad.get_mut(i)) {
+                *ac = c;
+                *ar = r;
+            }
+        }
+        (conv, rad)
+    }
+
+    /// Random slots, notches and holes, on 1–5 layers: the exposed areas from the open runs
+    /// equal the cell-by-cell reference's to the bit, refreshed at once or slab by slab as
+    /// cells open and close.
+    #[test]
+    fn the_exposed_areas_equal_the_cell_by_cell_reference() -> Result<(), SimError> {
+        use proptest::test_runner::{Config, TestRunner};
+        let mut runner = TestRunner::new(Config::with_cases(48));
+        let cases = (1usize..6, proptest::collection::vec(0u32..1000, 1..400));
+        runner
+            .run(&cases, |(layers, picks)| {
+                let mut plate = Plate::new(PlateParams {
+                    length: 0.006,
+                    width: 0.004,
+                    layers,
+                    ..PlateParams::default()
+                })
+                .map_err(|e| proptest::test_runner::TestCaseError::fail(e.to_string()))?;
+                let n = plate.e.len();
+                for (k, &pick) in picks.iter().enumerate() {
+                    // Mostly opening, some closing again, clustered along a kerf.
+                    let i = (pick as usize * 7919 + k) % n;
+                    plate.set_open(i, pick % 5 != 0, None);
+                    if k % 37 == 0 {
+                        plate.refresh_surfaces();
+                    }
+                }
+                plate.refresh_surfaces();
+                let (conv, rad) = reference_areas(&plate);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                proptest::prop_assert_eq!(bits(&plate.area_conv), bits(&conv));
+                proptest::prop_assert_eq!(bits(&plate.area_rad), bits(&rad));
+                Ok(())
+            })
+            .map_err(|e| SimError::InvalidParameter {
+                field: "proptest",
+                value: 0.0,
+                reason: Box::leak(e.to_string().into_boxed_str()),
+            })
+    }
+
+    /// A block's bound holds every closed cell's temperature through steps, super-steps,
+    /// windowed steps and the kerf's changes, and a sweep makes it the block's hottest
+    /// closed cell; a NaN is +∞, open cells do not count.
+    #[test]
+    fn the_block_bounds_hold_the_hottest_closed_cell() -> Result<(), SimError> {
+        let mut plate = Plate::new(small(3))?;
+        let (nx, ny, nz) = plate.dims();
+        let blocks = nx.div_ceil(HOT_BLOCK);
+        let check = |plate: &Plate, tight: bool| {
+            for iz in 0..nz {
+                for iy in 0..ny {
+                    for b in 0..blocks {
+                        let hottest = (b * HOT_BLOCK..((b + 1) * HOT_BLOCK).min(nx))
+                            .filter_map(|ix| plate.index(ix, iy, iz))
+                            .filter(|&i| !plate.is_open(i))
+                            .map(|i| plate.temperature_at(i))
+                            .fold(f64::NEG_INFINITY, f64::max);
+                        let bound = plate.hottest_in_block(iy, iz, b);
+                        assert!(bound >= hottest, "{bound} < {hottest} at {iy} {iz} {b}");
+                        if tight {
+                            assert_eq!(bound, hottest, "at {iy} {iz} {b}");
+                        }
+                    }
+                }
+            }
+        };
+        let flame = Flame {
+            x: 0.004,
+            y: 0.0,
+            power: 2000.0,
+            sigma: 0.001,
+        };
+        check(&plate, true);
+        for k in 0..20 {
+            plate.step(0.5 * plate.stable_dt(), Some(&flame))?;
+            if let Some(i) = plate.index(10 + k, plate.center_row(), 0) {
+                plate.set_open(i, true, None);
+            }
+            if let Some(i) = plate.index(20, 3, 1) {
+                plate.add_energy(i, 5e5);
+            }
+            check(&plate, false);
+        }
+        plate.step(0.5 * plate.stable_dt(), Some(&flame))?;
+        check(&plate, true);
+        plate.super_step(0.05, Some(&flame))?;
+        check(&plate, true);
+        let limit = plate.stable_dt();
+        plate.advance_windowed(
+            SuperStep::Rkl1,
+            20.0 * limit,
+            25,
+            (5..15, 2..9),
+            &|_| Some(flame),
+            &mut |p: &mut Plate, k| {
+                if let Some(i) = p.index(5 + k % 10, 4, 0) {
+                    p.set_open(i, k % 2 == 0, Some(1600.0));
+                }
+                Ok(())
+            },
+        )?;
+        check(&plate, false);
+        assert_eq!(
+            block_hottest(&[1.0, f64::NAN, 3.0], &[false; 3]),
+            f64::INFINITY
+        );
+        assert_eq!(block_hottest(&[1.0, 9.0, 3.0], &[false, true, false]), 3.0);
+        assert_eq!(block_hottest(&[9.0; 11], &[true; 11]), f64::NEG_INFINITY);
+        for n in 0..20 {
+            let mut ts: Vec<f64> = (0..n).map(|k| k as f64).collect();
+            ts.reverse();
+            assert_eq!(
+                block_hottest(&ts, &vec![false; n]),
+                ts.first().copied().unwrap_or(f64::NEG_INFINITY)
+            );
+        }
+        assert_eq!(plate.hottest_in_block(ny, 0, 0), f64::INFINITY);
+        Ok(())
     }
 
     fn small(layers: usize) -> PlateParams {
