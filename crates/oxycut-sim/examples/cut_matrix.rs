@@ -9,7 +9,7 @@
 //! `v`: speeds in m/s, `c` for vision control (the paper's law), `S` for the settled law. Grid:
 //! `cell` (mm), `layers`, `layer_mm`, `surface` (`centre`/`half`); kerf constants by their
 //! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
-//! `quick`; the preheat monitor's `hold` (s) and
+//! `kerf_step` (ms), `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
 //! neither), how deep the kerf is open along it, the bridge margin (frozen melt held / the
 //! skin that bridges the final kerf, ≥ 1 seals at inspection, and the mean gap that skin
@@ -75,6 +75,7 @@ fn main() {
             }
             "seed" => p.rig.seed = x as u64,
             "burn_spread" => p.rig.burn_spread = x,
+            "kerf_step" => p.rig.kerf_step = x * 1e-3,
             "flame_power" => p.rig.flame_power = x,
             "blue_cutoff" => p.rig.camera.blue_cutoff_temperature = x,
             "slot_reach" => p.rig.camera.slot_reach = x * 1e-3,

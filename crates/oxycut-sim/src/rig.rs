@@ -81,6 +81,12 @@ pub struct SimRigParams {
     /// edge is a distribution over runs, and seeds sample it only with a spread. The rig's
     /// `params()` keep the nominal rate; the drawn one is `kerf().params().burn_speed`.
     pub burn_spread: f64,
+    /// The kerf's time step, s (default 0: the thermal step's explicit limit, 5 % below it, as
+    /// many per frame as that takes). A longer step super-steps the kerf's window between the
+    /// kerf's steps (Runge–Kutta–Legendre), so that a fine grid can keep a coarse grid's step
+    /// in time instead of one that shrinks with its cells (the default grid's is ≈3.7 ms on
+    /// every plate: nine per 30 fps frame). Sessions 23–: SIM_STATUS.md.
+    pub kerf_step: f64,
 }
 
 impl Default for SimRigParams {
@@ -99,6 +105,7 @@ impl Default for SimRigParams {
             cool_down: 30.0,
             seed: 1,
             burn_spread: 0.015,
+            kerf_step: 0.0,
         }
     }
 }
@@ -253,6 +260,7 @@ impl SimRig {
         positive("max_time", params.max_time)?;
         crate::non_negative("cool_down", params.cool_down)?;
         crate::non_negative("path_start", params.path_start)?;
+        crate::non_negative("kerf_step", params.kerf_step)?;
         if !(0.0..=MAX_BURN_SPREAD).contains(&params.burn_spread) {
             return Err(SimError::InvalidParameter {
                 field: "burn_spread",
@@ -347,8 +355,7 @@ impl SimRig {
     /// [`SimError::InvalidParameter`] for a negative or non-finite duration.
     pub fn advance(&mut self, duration: f64) -> Result<(), SimError> {
         crate::non_negative("duration", duration)?;
-        let limit = self.plate.stable_dt();
-        let n = (duration / (0.95 * limit)).ceil().max(1.0) as usize;
+        let n = self.kerf_steps(duration);
         let dt = duration / n as f64;
         let on_plate = self.frame >= self.params.approach_frames;
         if on_plate && self.on_plate_since.is_none() {
@@ -440,6 +447,16 @@ impl SimRig {
         Ok(())
     }
 
+    /// How many kerf steps `duration` s takes ([`SimRigParams::kerf_step`]).
+    fn kerf_steps(&self, duration: f64) -> usize {
+        let step = if self.params.kerf_step > 0.0 {
+            self.params.kerf_step
+        } else {
+            0.95 * self.plate.stable_dt()
+        };
+        (duration / step).ceil().max(1.0) as usize
+    }
+
     /// Lifts the torch away (flame, oxygen and motion off), lets the plate cool until no melt
     /// is liquid (at most `cool_down` s), freezes what is left and inspects the cut along the
     /// path (paper §7: cooled, backlit plates).
@@ -456,11 +473,14 @@ impl SimRig {
         let chunk = 0.05;
         let mut waited = 0.0;
         while self.kerf.any_molten(&self.plate) && waited < self.params.cool_down {
-            let limit = self.plate.stable_dt();
-            let n = (chunk / (0.95 * limit)).ceil().max(1.0) as usize;
+            let n = self.kerf_steps(chunk);
             let dt = chunk / n as f64;
             for _ in 0..n {
-                self.plate.step(dt, None)?;
+                if self.params.kerf_step > 0.0 {
+                    self.plate.super_step(dt, None)?;
+                } else {
+                    self.plate.step(dt, None)?;
+                }
                 self.t += dt;
                 self.kerf.step(&mut self.plate, dt, &jet)?;
             }
@@ -574,6 +594,17 @@ mod tests {
             fps,
             ..SimRigParams::default()
         })
+    }
+
+    #[test]
+    fn a_kerf_step_must_be_a_duration() {
+        for bad in [-1e-3, f64::NAN, f64::INFINITY] {
+            let params = SimRigParams {
+                kerf_step: bad,
+                ..SimRigParams::default()
+            };
+            assert!(SimRig::new(params).is_err(), "{bad}");
+        }
     }
 
     #[test]

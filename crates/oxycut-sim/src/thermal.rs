@@ -288,6 +288,64 @@ impl SuperStep {
         }
     }
 
+    /// The `s` stages of one super-step of `tau` s ([`Update::Stage`]): RKL1's
+    /// `μ_j = (2j − 1)/j`, `ν_j = −(j − 1)/j`, `μ̃_j = μ_j·w₁` with `w₁ = 1/reach(s)`; RKL2's
+    /// with their `b_j` and the `κ`, `γ̃` terms of `Y_0`.
+    fn stages(self, s: usize, tau: f64) -> Vec<Stage> {
+        let w1 = 1.0 / self.reach(s);
+        match self {
+            Self::Rkl1 => (1..=s)
+                .map(|j| {
+                    let jf = j as f64;
+                    let (mu, nu) = ((2.0 * jf - 1.0) / jf, -(jf - 1.0) / jf);
+                    let first = j == 1;
+                    Stage {
+                        first,
+                        mu,
+                        nu,
+                        kappa: 0.0,
+                        mu_t: if first { w1 * tau } else { mu * w1 * tau },
+                        gamma_t: 0.0,
+                    }
+                })
+                .collect(),
+            Self::Rkl2 => {
+                let b = |j: usize| {
+                    let jf = j as f64;
+                    if j < 2 {
+                        1.0 / 3.0
+                    } else {
+                        (jf * jf + jf - 2.0) / (2.0 * jf * (jf + 1.0))
+                    }
+                };
+                let first = Stage {
+                    first: true,
+                    mu: 0.0,
+                    nu: 0.0,
+                    kappa: 0.0,
+                    mu_t: b(1) * w1 * tau,
+                    gamma_t: 0.0,
+                };
+                std::iter::once(first)
+                    .chain((2..=s).map(|j| {
+                        let jf = j as f64;
+                        let mu = (2.0 * jf - 1.0) / jf * b(j) / b(j - 1);
+                        let nu = -(jf - 1.0) / jf * b(j) / b(j - 2);
+                        let mu_t = mu * w1 * tau;
+                        Stage {
+                            first: false,
+                            mu,
+                            nu,
+                            kappa: 1.0 - mu - nu,
+                            mu_t,
+                            gamma_t: -(1.0 - b(j - 1)) * mu_t,
+                        }
+                    }))
+                    .collect()
+            }
+        }
+    }
+
     /// The fewest stages that reach `ratio` forward-Euler steps (at least 2 for RKL2, whose
     /// coefficients need it), at most [`MAX_STAGES`].
     fn stages_for(self, ratio: f64) -> usize {
@@ -299,6 +357,33 @@ impl SuperStep {
             .find(|&s| self.reach(s) >= ratio)
             .unwrap_or(MAX_STAGES)
     }
+}
+
+/// Per stage of `stages`, how many seconds of its rate `M(Y_{j−1})` the super-step's result
+/// holds: `Y_s − Y_0 = Σ_j w_j·M(Y_{j−1})`, from the stages' recursion on `Y_j − Y_0` (the
+/// weights sum to the super-step's duration).
+fn stage_weights(stages: &[Stage]) -> Vec<f64> {
+    let n = stages.len();
+    // Each `Y_j − Y_0` as its coefficients on the stages' rates.
+    let (mut before, mut last) = (vec![0.0; n], vec![0.0; n]);
+    for (j, st) in stages.iter().enumerate() {
+        let mut next: Vec<f64> = if st.first {
+            vec![0.0; n]
+        } else {
+            last.iter()
+                .zip(&before)
+                .map(|(&l, &b)| st.mu * l + st.nu * b)
+                .collect()
+        };
+        if let Some(w) = next.get_mut(j) {
+            *w += st.mu_t;
+        }
+        if let Some(w) = next.first_mut().filter(|_| !st.first) {
+            *w += st.gamma_t;
+        }
+        before = std::mem::replace(&mut last, next);
+    }
+    last
 }
 
 /// The most stages of one super-step (a longer duration takes several): `reach(40)` is
@@ -900,7 +985,8 @@ impl Plate {
 
     /// Advances by `duration` s with a window — `columns` of `rows` (`iy`) through the
     /// thickness, the kerf's — and the rest of the plate on their own time steps (multirate
-    /// operator splitting): the window in `n` equal explicit sub-steps, the flame at
+    /// operator splitting): the window in `n` equal sub-steps (explicit, or super-stepped with
+    /// `scheme` where a sub-step is longer than [`stable_dt`](Self::stable_dt)), the flame at
     /// `flame_at(t)` (`t` from the start, the sub-step's middle), each followed by
     /// `between(plate, k)` (the kerf's sub-step `k`, which sees the window's temperatures at
     /// its own time); then the rest in one super-step with `scheme` (the flame at
@@ -910,13 +996,13 @@ impl Plate {
     /// from those cells at a constant rate during the super-step, so conduction still
     /// conserves enthalpy to rounding. A duration longer than 32 explicit limits is split into
     /// as many such couplings as it needs (the window's and the rest's exchange overshoots
-    /// beyond). A window covering the plate is the explicit [`advance`](Self::advance) (with
-    /// `between`); an empty one a plain super-step after the `between` calls.
+    /// beyond). A window covering the plate in explicit sub-steps is the explicit
+    /// [`advance`](Self::advance) (with `between`); an empty one a plain super-step after the
+    /// `between` calls.
     ///
     /// # Errors
-    /// [`SimError::InvalidParameter`] for a negative or non-finite duration or `n = 0`;
-    /// [`SimError::UnstableStep`] when `duration/n` exceeds [`stable_dt`](Self::stable_dt);
-    /// any error of `between`.
+    /// [`SimError::InvalidParameter`] for a negative or non-finite duration or `n = 0`; any
+    /// error of `between`.
     pub fn advance_windowed(
         &mut self,
         scheme: SuperStep,
@@ -936,9 +1022,6 @@ impl Plate {
         }
         let dt = duration / n as f64;
         let limit = self.stable_dt();
-        if dt > limit {
-            return Err(SimError::UnstableStep { dt, limit });
-        }
         // The window and the rest exchange heat once per coupling: longer than
         // `MAX_COUPLING` explicit limits, a coupling lets the cells on either side of the
         // window's edge overshoot each other (`the_windowed_step_is_stable_on_long_frames`).
@@ -970,6 +1053,7 @@ impl Plate {
         between: &mut dyn FnMut(&mut Plate, usize) -> Result<(), SimError>,
     ) -> Result<(), SimError> {
         let dt = duration / n.max(1) as f64;
+        let limit = self.stable_dt();
         let (nx, ny, nz) = (self.nx, self.ny, self.nz);
         let a = columns.start.min(nx);
         let b = columns.end.clamp(a, nx);
@@ -1046,7 +1130,14 @@ impl Plate {
                 } else {
                     self.place_flame(flame.as_ref());
                 }
-                self.sweep(Update::Euler(dt), Region::Inside { a, b, ya, yb, dt });
+                let inside = Region::Inside { a, b, ya, yb, dt };
+                if dt <= limit {
+                    self.sweep(Update::Euler(dt), inside);
+                } else {
+                    // Longer sub-steps than the explicit limit (a kerf step fixed in time on
+                    // a fine grid): the window is super-stepped between them.
+                    self.super_sweeps(scheme, dt, inside);
+                }
                 if k == 0 && dt > 0.0 {
                     // The first sweep's take is the window faces' part of the start rate (a
                     // step of no duration takes nothing, and has no rate to learn).
@@ -1110,66 +1201,24 @@ impl Plate {
         let keep_start = if scheme == SuperStep::Rkl2 { n } else { 0 };
         self.stages.start.resize(keep_start, 0.0);
         self.stages.start_rate.resize(keep_start, 0.0);
+        let stages = scheme.stages(s, tau);
+        // Inside a window, what each stage's faces carry to the cells beside it counts by the
+        // share of the super-step that stage's rate has in the result, so that they lose what
+        // the window gained.
+        let weights = stage_weights(&stages);
         for _ in 0..chunks as usize {
-            match scheme {
-                SuperStep::Rkl1 => {
-                    let w1 = 1.0 / scheme.reach(s);
-                    for j in 1..=s {
-                        let jf = j as f64;
-                        let (mu, nu) = ((2.0 * jf - 1.0) / jf, -(jf - 1.0) / jf);
-                        let first = j == 1;
-                        self.sweep(
-                            Update::Stage(Stage {
-                                first,
-                                mu,
-                                nu,
-                                kappa: 0.0,
-                                mu_t: if first { w1 * tau } else { mu * w1 * tau },
-                                gamma_t: 0.0,
-                            }),
-                            region,
-                        );
-                    }
-                }
-                SuperStep::Rkl2 => {
-                    let w1 = 1.0 / scheme.reach(s);
-                    let b = |j: usize| {
-                        let jf = j as f64;
-                        if j < 2 {
-                            1.0 / 3.0
-                        } else {
-                            (jf * jf + jf - 2.0) / (2.0 * jf * (jf + 1.0))
-                        }
-                    };
-                    self.sweep(
-                        Update::Stage(Stage {
-                            first: true,
-                            mu: 0.0,
-                            nu: 0.0,
-                            kappa: 0.0,
-                            mu_t: b(1) * w1 * tau,
-                            gamma_t: 0.0,
-                        }),
-                        region,
-                    );
-                    for j in 2..=s {
-                        let jf = j as f64;
-                        let mu = (2.0 * jf - 1.0) / jf * b(j) / b(j - 1);
-                        let nu = -(jf - 1.0) / jf * b(j) / b(j - 2);
-                        let mu_t = mu * w1 * tau;
-                        self.sweep(
-                            Update::Stage(Stage {
-                                first: false,
-                                mu,
-                                nu,
-                                kappa: 1.0 - mu - nu,
-                                mu_t,
-                                gamma_t: -(1.0 - b(j - 1)) * mu_t,
-                            }),
-                            region,
-                        );
-                    }
-                }
+            for (&stage, &w) in stages.iter().zip(&weights) {
+                let region = match region {
+                    Region::Inside { a, b, ya, yb, .. } => Region::Inside {
+                        a,
+                        b,
+                        ya,
+                        yb,
+                        dt: w,
+                    },
+                    other => other,
+                };
+                self.sweep(Update::Stage(stage), region);
             }
         }
     }
@@ -2570,6 +2619,81 @@ mod tests {
         Ok(())
     }
 
+    /// With kerf steps four explicit limits long (the window super-stepped between them) the
+    /// windowed step stays near the explicit scheme (3.7 K; 8 K allowed, where explicit
+    /// sub-steps give 2–4 K), the kerf's stand-in giving the same power in a quarter as many
+    /// steps; and the super-steps' weights sum to their duration.
+    #[test]
+    fn a_window_super_stepped_between_long_kerf_steps_follows_the_explicit_scheme(
+    ) -> Result<(), SimError> {
+        for scheme in [SuperStep::Rkl1, SuperStep::Rkl2] {
+            for s in [1, 2, 3, 7, 40] {
+                if scheme == SuperStep::Rkl2 && s < 2 {
+                    continue;
+                }
+                let w = stage_weights(&scheme.stages(s, 0.25));
+                let sum: f64 = w.iter().sum();
+                assert!((sum - 0.25).abs() < 1e-12, "{scheme:?} {s}: {sum}");
+            }
+        }
+        let frame = 1.0 / 30.0;
+        let speed = 0.02;
+        let flame_at = |x0: f64| {
+            move |t: f64| {
+                Some(Flame {
+                    x: x0 + speed * t,
+                    y: 0.0,
+                    power: 1500.0,
+                    sigma: 0.004,
+                })
+            }
+        };
+        let heat = |plate: &mut Plate, x: f64, de: f64| {
+            let c = plate.center_row();
+            if let Some(i) = plate
+                .column_at(x, 0.0)
+                .and_then(|(ix, _)| plate.index(ix, c, 2))
+            {
+                plate.add_energy(i, de);
+            }
+        };
+        let mut explicit = notched()?;
+        let mut long = explicit.clone();
+        let n = 4 * (frame / (4.0 * 0.95 * explicit.stable_dt())).ceil() as usize;
+        let dt = frame / n as f64;
+        let h = explicit.params().cell;
+        // 15 frames with the source, then one without: the last pulses are compared once
+        // they have spread, not at the instant each scheme adds its own.
+        for f in 0..16 {
+            let power = if f < 15 { 2e4 } else { 0.0 };
+            let x0 = 0.01 + speed * frame * f64::from(f);
+            let at = flame_at(x0);
+            for k in 0..n {
+                let t = (k as f64 + 0.5) * dt;
+                explicit.step(dt, at(t).as_ref())?;
+                heat(&mut explicit, x0 + speed * t, power);
+            }
+            let a = ((x0 - 0.005) / h).floor() as usize;
+            let b = ((x0 + 0.005) / h).ceil() as usize;
+            let c = long.center_row();
+            let window = (a..b, c - 6..c + 7);
+            long.advance_windowed(SuperStep::Rkl1, frame, n / 4, window, &at, &mut |p, k| {
+                heat(p, x0 + speed * (k as f64 + 0.5) * 4.0 * dt, 4.0 * power);
+                Ok(())
+            })?;
+        }
+        let worst = explicit
+            .temperatures()
+            .iter()
+            .zip(long.temperatures())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        eprintln!("kerf steps of 4 limits: largest difference {worst} K");
+        assert!(worst < 8.0, "{worst} K");
+        assert!((explicit.time() - long.time()).abs() < 1e-12);
+        Ok(())
+    }
+
     /// The windowed step against the explicit one with the same sub-steps, over `frames`
     /// frames of `frame` s on a `cell` grid: a 1 kW source (the kerf's reaction heat, in
     /// size) in layer 1 within 1 mm of the centre row under a flame moving at 2 mm/s, the
@@ -2690,9 +2814,10 @@ mod tests {
             }
             let before = plate.total_enthalpy();
             let n = (0.1 / (0.95 * plate.stable_dt())).ceil() as usize;
-            for _ in 0..3 {
+            // Explicit sub-steps, then sub-steps of about 8 limits (the window super-stepped).
+            for m in [n, n, n, n / 8, n / 8] {
                 let window = (7..15, 3..12);
-                plate.advance_windowed(scheme, 0.1, n, window, &|_| None, &mut |_, _| Ok(()))?;
+                plate.advance_windowed(scheme, 0.1, m, window, &|_| None, &mut |_, _| Ok(()))?;
             }
             plate.super_step_with(scheme, 0.3, None)?;
             let after = plate.total_enthalpy();

@@ -401,6 +401,63 @@ fn the_burn_converges_with_the_grid() {
     assert!(sa > 0.3 && (sa - sb).abs() <= 0.05, "state {sa} / {sb}");
 }
 
+/// A kerf step fixed in time (`SimRigParams::kerf_step`), here four times the default grid's
+/// explicit one (15 ms, the kerf's window super-stepped between its steps), cuts the ½ in
+/// plate at 1 cm/s as the explicit step does: both through, the same steel burnt within 3 %,
+/// and the camera's combustion state over the cut's second half within 0.05.
+#[test]
+fn a_kerf_step_fixed_in_time_cuts_as_the_explicit_one() {
+    let mut explicit = ExperimentParams::quick();
+    explicit.path_length = 0.02;
+    explicit.rig.burn_spread = 0.0;
+    let mut long = explicit;
+    long.rig.kerf_step = 1.0 / 67.0;
+    let cut = |p: &ExperimentParams| {
+        run_cut_open_loop(0.5, OpenLoop::step(0.01), p).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (a, b) = std::thread::scope(|s| {
+        let b = s.spawn(|| cut(&long));
+        let a = cut(&explicit);
+        (a, b.join().unwrap_or_else(|_| panic!("a cut panicked")))
+    });
+    let state = |r: &oxycut_sim::experiment::RunResult| {
+        let cut: Vec<f64> = r
+            .samples
+            .iter()
+            .filter(|s| s.velocity > 0.0)
+            .filter_map(|s| s.state)
+            .collect();
+        let half = cut.get(cut.len() / 2..).unwrap_or_default();
+        half.iter().sum::<f64>() / half.len().max(1) as f64
+    };
+    eprintln!(
+        "explicit / 15 ms: success {} / {}, burnt {} / {} g, state {} / {}, width {} / {} mm",
+        a.summary.success_ratio,
+        b.summary.success_ratio,
+        a.burnt_mass * 1e3,
+        b.burnt_mass * 1e3,
+        state(&a),
+        state(&b),
+        a.summary.kerf_width * 1e3,
+        b.summary.kerf_width * 1e3
+    );
+    for r in [&a, &b] {
+        assert!(
+            r.summary.success_ratio >= 0.98,
+            "{}",
+            r.summary.success_ratio
+        );
+    }
+    assert!(
+        (a.burnt_mass - b.burnt_mass).abs() <= 0.03 * a.burnt_mass,
+        "burnt {} / {} kg",
+        a.burnt_mass,
+        b.burnt_mass
+    );
+    let (sa, sb) = (state(&a), state(&b));
+    assert!(sa > 0.3 && (sa - sb).abs() <= 0.05, "state {sa} / {sb}");
+}
+
 /// Item 1's convergence test on the grid-consistent configuration
 /// ([`ExperimentParams::grid_consistent`], SIM_STATUS.md, sessions 18–19): the nine runs (slow,
 /// controlled and fast on the three plates, seed 1) on 0.375 mm cells and on half the cell and
