@@ -2446,8 +2446,6 @@ mod tests {
         Ok(plate)
     }
 
-    /// The runoff scan's row test is `t < limit` for every cell: a hot or NaN cell anywhere in
-    /// a row of any length (in the chunks of eight or in the remainder) makes it false.
     #[test]
     fn hot_steel_in_the_jet_burns_through_and_heats() -> Result<(), SimError> {
         let mut plate = plate()?;

@@ -85,7 +85,8 @@ pub struct SimRigParams {
     /// many per frame as that takes). A longer step super-steps the kerf's window between the
     /// kerf's steps (Runge–Kutta–Legendre), so that a fine grid can keep a coarse grid's step
     /// in time instead of one that shrinks with its cells (the default grid's is ≈3.7 ms on
-    /// every plate: nine per 30 fps frame). Sessions 23–: SIM_STATUS.md.
+    /// every plate: nine per 30 fps frame). At least 1 µs when set. Up to about 1 ms the step
+    /// is converged; longer ones move a slow cut's bridge margin (SIM_STATUS.md, session 23).
     pub kerf_step: f64,
 }
 
@@ -109,6 +110,10 @@ impl Default for SimRigParams {
         }
     }
 }
+
+/// Shortest [`SimRigParams::kerf_step`] but 0: 1 µs, 33 000 kerf steps per 30 fps frame (the
+/// explicit limit of 0.125 mm cells is 210 µs), so that a frame's step count stays finite.
+const MIN_KERF_STEP: f64 = 1e-6;
 
 /// Largest [`SimRigParams::burn_spread`]: 10 %, already ±35 % at the draw's bounds.
 const MAX_BURN_SPREAD: f64 = 0.1;
@@ -261,6 +266,13 @@ impl SimRig {
         crate::non_negative("cool_down", params.cool_down)?;
         crate::non_negative("path_start", params.path_start)?;
         crate::non_negative("kerf_step", params.kerf_step)?;
+        if params.kerf_step > 0.0 && params.kerf_step < MIN_KERF_STEP {
+            return Err(SimError::InvalidParameter {
+                field: "kerf_step",
+                value: params.kerf_step,
+                reason: "must be 0 (the explicit limit) or at least 1 µs",
+            });
+        }
         if !(0.0..=MAX_BURN_SPREAD).contains(&params.burn_spread) {
             return Err(SimError::InvalidParameter {
                 field: "burn_spread",
@@ -598,7 +610,7 @@ mod tests {
 
     #[test]
     fn a_kerf_step_must_be_a_duration() {
-        for bad in [-1e-3, f64::NAN, f64::INFINITY] {
+        for bad in [-1e-3, f64::NAN, f64::INFINITY, 1e-300, 0.5e-6] {
             let params = SimRigParams {
                 kerf_step: bad,
                 ..SimRigParams::default()
