@@ -2538,26 +2538,9 @@ mod tests {
     fn the_multirate_step_matches_the_explicit_scheme() -> Result<(), SimError> {
         let frame = 1.0 / 30.0;
         let speed = 0.02;
-        let flame_at = |x0: f64| {
-            move |t: f64| {
-                Some(Flame {
-                    x: x0 + speed * t,
-                    y: 0.0,
-                    power: 1500.0,
-                    sigma: 0.004,
-                })
-            }
-        };
+        let flame_at = |x0: f64| moving_flame(x0, speed);
         // The kerf's stand-in: 20 kJ/kg into the layer-2 cell under the flame per sub-step.
-        let heat = |plate: &mut Plate, x: f64| {
-            let c = plate.center_row();
-            if let Some(i) = plate
-                .column_at(x, 0.0)
-                .and_then(|(ix, _)| plate.index(ix, c, 2))
-            {
-                plate.add_energy(i, 2e4);
-            }
-        };
+        let heat = |plate: &mut Plate, x: f64| kerf_stand_in(plate, x, 2e4);
         for scheme in [SuperStep::Rkl1, SuperStep::Rkl2] {
             let mut explicit = notched()?;
             let mut multirate = explicit.clone();
@@ -2638,25 +2621,8 @@ mod tests {
         }
         let frame = 1.0 / 30.0;
         let speed = 0.02;
-        let flame_at = |x0: f64| {
-            move |t: f64| {
-                Some(Flame {
-                    x: x0 + speed * t,
-                    y: 0.0,
-                    power: 1500.0,
-                    sigma: 0.004,
-                })
-            }
-        };
-        let heat = |plate: &mut Plate, x: f64, de: f64| {
-            let c = plate.center_row();
-            if let Some(i) = plate
-                .column_at(x, 0.0)
-                .and_then(|(ix, _)| plate.index(ix, c, 2))
-            {
-                plate.add_energy(i, de);
-            }
-        };
+        let flame_at = |x0: f64| moving_flame(x0, speed);
+        let heat = kerf_stand_in;
         let mut explicit = notched()?;
         let mut long = explicit.clone();
         let n = 4 * (frame / (4.0 * 0.95 * explicit.stable_dt())).ceil() as usize;
@@ -2692,6 +2658,30 @@ mod tests {
         assert!(worst < 8.0, "{worst} K");
         assert!((explicit.time() - long.time()).abs() < 1e-12);
         Ok(())
+    }
+
+    /// A 1.5 kW flame (σ = 4 mm) on the centre line, at `x0 + speed·t` at time `t`.
+    fn moving_flame(x0: f64, speed: f64) -> impl Fn(f64) -> Option<Flame> {
+        move |t| {
+            Some(Flame {
+                x: x0 + speed * t,
+                y: 0.0,
+                power: 1500.0,
+                sigma: 0.004,
+            })
+        }
+    }
+
+    /// The kerf's stand-in in the multirate tests: `de` J/kg into the centre row's layer-2
+    /// cell at `x`.
+    fn kerf_stand_in(plate: &mut Plate, x: f64, de: f64) {
+        let c = plate.center_row();
+        if let Some(i) = plate
+            .column_at(x, 0.0)
+            .and_then(|(ix, _)| plate.index(ix, c, 2))
+        {
+            plate.add_energy(i, de);
+        }
     }
 
     /// The windowed step against the explicit one with the same sub-steps, over `frames`

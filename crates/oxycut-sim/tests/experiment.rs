@@ -333,6 +333,39 @@ fn the_oxygen_supply_loses_the_fast_cut_on_the_thick_plate_only() {
     assert!(thick < 0.5, "0.5 in, 3.5 m³/h: {thick}");
 }
 
+/// The ½ in plate cut at a constant 1 cm/s under `a` and under `b`, side by side.
+fn half_inch_at_1_cm_s(
+    a: &ExperimentParams,
+    b: &ExperimentParams,
+) -> (
+    oxycut_sim::experiment::RunResult,
+    oxycut_sim::experiment::RunResult,
+) {
+    let cut = |p: &ExperimentParams| {
+        run_cut_open_loop(0.5, OpenLoop::step(0.01), p).unwrap_or_else(|e| panic!("{e}"))
+    };
+    std::thread::scope(|s| {
+        let second = s.spawn(|| cut(b));
+        let first = cut(a);
+        (
+            first,
+            second.join().unwrap_or_else(|_| panic!("a cut panicked")),
+        )
+    })
+}
+
+/// The camera's mean combustion state while cutting, over the second half of the cut.
+fn cut_state(r: &oxycut_sim::experiment::RunResult) -> f64 {
+    let cut: Vec<f64> = r
+        .samples
+        .iter()
+        .filter(|s| s.velocity > 0.0)
+        .filter_map(|s| s.state)
+        .collect();
+    let half = cut.get(cut.len() / 2..).unwrap_or_default();
+    half.iter().sum::<f64>() / half.len().max(1) as f64
+}
+
 /// Item 1's convergence test, on what converges today (SIM_STATUS.md, session 6): the burn.
 /// A 0.5 in cut at 1 cm/s over 20 mm on the grid-consistent configuration (1/16 in layers, the
 /// half-cell surface, physical runoff, no supply limit), at 0.5 mm cells and at half the cell
@@ -358,14 +391,7 @@ fn the_burn_converges_with_the_grid() {
     let mut fine = coarse;
     fine.rig.plate.cell = 0.25e-3;
     fine.rig.plate.layer_thickness = coarse.rig.plate.layer_thickness / 2.0;
-    let cut = |p: &ExperimentParams| {
-        run_cut_open_loop(0.5, OpenLoop::step(0.01), p).unwrap_or_else(|e| panic!("{e}"))
-    };
-    let (a, b) = std::thread::scope(|s| {
-        let b = s.spawn(|| cut(&fine));
-        let a = cut(&coarse);
-        (a, b.join().unwrap_or_else(|_| panic!("a cut panicked")))
-    });
+    let (a, b) = half_inch_at_1_cm_s(&coarse, &fine);
     for (grid, r) in [("0.5 mm", &a), ("0.25 mm", &b)] {
         assert!(
             r.summary.success_ratio >= 0.98,
@@ -386,18 +412,7 @@ fn the_burn_converges_with_the_grid() {
         a.burnt_mass,
         b.burnt_mass
     );
-    // The camera's state while cutting, over the second half of the cut.
-    let state = |r: &oxycut_sim::experiment::RunResult| {
-        let cut: Vec<f64> = r
-            .samples
-            .iter()
-            .filter(|s| s.velocity > 0.0)
-            .filter_map(|s| s.state)
-            .collect();
-        let half = cut.get(cut.len() / 2..).unwrap_or_default();
-        half.iter().sum::<f64>() / half.len().max(1) as f64
-    };
-    let (sa, sb) = (state(&a), state(&b));
+    let (sa, sb) = (cut_state(&a), cut_state(&b));
     assert!(sa > 0.3 && (sa - sb).abs() <= 0.05, "state {sa} / {sb}");
 }
 
@@ -412,32 +427,15 @@ fn a_kerf_step_fixed_in_time_cuts_as_the_explicit_one() {
     explicit.rig.burn_spread = 0.0;
     let mut long = explicit;
     long.rig.kerf_step = 1.0 / 67.0;
-    let cut = |p: &ExperimentParams| {
-        run_cut_open_loop(0.5, OpenLoop::step(0.01), p).unwrap_or_else(|e| panic!("{e}"))
-    };
-    let (a, b) = std::thread::scope(|s| {
-        let b = s.spawn(|| cut(&long));
-        let a = cut(&explicit);
-        (a, b.join().unwrap_or_else(|_| panic!("a cut panicked")))
-    });
-    let state = |r: &oxycut_sim::experiment::RunResult| {
-        let cut: Vec<f64> = r
-            .samples
-            .iter()
-            .filter(|s| s.velocity > 0.0)
-            .filter_map(|s| s.state)
-            .collect();
-        let half = cut.get(cut.len() / 2..).unwrap_or_default();
-        half.iter().sum::<f64>() / half.len().max(1) as f64
-    };
+    let (a, b) = half_inch_at_1_cm_s(&explicit, &long);
     eprintln!(
         "explicit / 15 ms: success {} / {}, burnt {} / {} g, state {} / {}, width {} / {} mm",
         a.summary.success_ratio,
         b.summary.success_ratio,
         a.burnt_mass * 1e3,
         b.burnt_mass * 1e3,
-        state(&a),
-        state(&b),
+        cut_state(&a),
+        cut_state(&b),
         a.summary.kerf_width * 1e3,
         b.summary.kerf_width * 1e3
     );
@@ -454,7 +452,7 @@ fn a_kerf_step_fixed_in_time_cuts_as_the_explicit_one() {
         a.burnt_mass,
         b.burnt_mass
     );
-    let (sa, sb) = (state(&a), state(&b));
+    let (sa, sb) = (cut_state(&a), cut_state(&b));
     assert!(sa > 0.3 && (sa - sb).abs() <= 0.05, "state {sa} / {sb}");
 }
 
