@@ -7,7 +7,7 @@
 //! ```
 //!
 //! `v`: speeds in m/s, `c` for vision control (the paper's law), `S` for the settled law. Grid:
-//! `cell` (mm), `layers`, `layer_mm`, `surface` (`centre`/`half`); kerf constants by their
+//! `cell` (mm), `layers`, `layer_mm`, `surface` (`centre`/`half`), the plate's `width_mm`; kerf constants by their
 //! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
 //! `kerf_step` (ms), `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
@@ -64,6 +64,7 @@ fn main() {
             "quick" => p.path_length = if x > 0.0 { 0.04 } else { 0.06 },
             "path_mm" => p.path_length = x * 1e-3,
             "cell" => p.rig.plate.cell = x * 1e-3,
+            "width_mm" => p.width = x * 1e-3,
             "layers" => p.rig.plate.layers = x as usize,
             "layer_mm" => p.rig.plate.layer_thickness = x * 1e-3,
             "surface" => {
