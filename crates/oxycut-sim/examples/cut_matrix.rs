@@ -7,9 +7,9 @@
 //! ```
 //!
 //! `v`: speeds in m/s, `c` for vision control (the paper's law), `S` for the settled law. Grid:
-//! `cell` (mm), `layers`, `layer_mm`, `surface` (`centre`/`half`), the plate's `width_mm`; kerf constants by their
-//! field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm), `seed`, `burn_spread`,
-//! `kerf_step` (ms), `quick`; the preheat monitor's `hold` (s) and
+//! `cell` (mm), `layers`, `layer_mm`, `surface` (`centre`/`half`), the plate's `width_mm`;
+//! kerf constants by their field names; `flame_power`, `blue_cutoff`, `slot_reach` (mm),
+//! `seed`, `burn_spread`, `kerf_step` (ms), `quick`; the preheat monitor's `hold` (s) and
 //! `readiness`; `profile=1` prints each cut along the path (`#` through, `s` sealed, `.`
 //! neither), how deep the kerf is open along it, the bridge margin (frozen melt held / the
 //! skin that bridges the final kerf, ≥ 1 seals at inspection, and the mean gap that skin
